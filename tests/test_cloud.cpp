@@ -1,0 +1,140 @@
+// Point-type traits, cloud views and the kd-tree, checked against brute force.
+#include "support/clouds.hpp"
+
+#include <trigrasp/cloud/kdtree.hpp>
+#include <trigrasp/random.hpp>
+
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <limits>
+#include <span>
+#include <vector>
+
+using namespace trigrasp;
+using namespace trigrasp::test;
+
+namespace {
+std::vector<Eigen::Vector3d> random_points(std::size_t n, std::uint64_t seed, double extent = 0.2) {
+  Rng rng(seed);
+  std::vector<Eigen::Vector3d> p;
+  for (std::size_t i = 0; i < n; ++i) {
+    p.emplace_back(rng.uniform(-extent, extent), rng.uniform(-extent, extent), rng.uniform(-extent, extent));
+  }
+  return rounded_to_float(p);
+}
+struct NotACloud {
+  int value;
+};
+}  // namespace
+
+// What compiles and what does not: checked by the compiler, and by the compile-fail ctest.
+static_assert(Point3<Eigen::Vector3f> && Point3<Eigen::Vector3d> && Point3<std::array<float, 3>>);
+static_assert(Point3<PclLikePoint>);
+static_assert(!Point3<int> && !Point3<std::array<float, 2>>);
+static_assert(PointCloud<std::vector<Eigen::Vector3f>> && PointCloud<Eigen::Matrix3Xd>);
+static_assert(PointCloud<RowMajorN3f> && PointCloud<StridedCloudView<double>>);
+static_assert(PointCloud<std::span<const PclLikePoint>> && PointCloud<Eigen::Map<const Eigen::Matrix3Xf>>);
+static_assert(!PointCloud<NotACloud> && !PointCloud<std::vector<int>> && !PointCloud<Eigen::Matrix2Xf>);
+
+TEST_CASE_TEMPLATE("every cloud representation reads the same coordinates in place", C, TRIGRASP_TEST_CLOUD_TYPES) {
+  const auto points = random_points(257, 7);
+  const C rep = Make<C>::from(points);
+  const auto& cloud = as_cloud(rep);
+  REQUIRE(cloud_size(cloud) == points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    CHECK(cloud_point(cloud, i) == points[i]);
+  }
+  // The tree keeps a reference, not a copy.
+  const KdTree tree(cloud);
+  CHECK(&tree.cloud() == &cloud);
+}
+
+TEST_CASE("an Eigen::Map and a std::span over the caller's memory are read without a copy") {
+  std::vector<float> raw = {0.1F, 0.2F, 0.3F, 0.4F, 0.5F, 0.6F};
+  const Eigen::Map<const Eigen::Matrix3Xf> map(raw.data(), 3, 2);
+  CHECK(cloud_size(map) == 2);
+  CHECK(cloud_point(map, 1).isApprox(Eigen::Vector3d(0.4, 0.5, 0.6), 1e-7));
+  raw[3] = 9.0F;  // the map sees the change: it reads the caller's memory
+  CHECK(cloud_point(map, 1).x() == doctest::Approx(9.0));
+
+  std::vector<Eigen::Vector3d> pts = {{1, 2, 3}, {4, 5, 6}};
+  const std::span<const Eigen::Vector3d> span(pts);
+  CHECK(cloud_point(span, 1) == Eigen::Vector3d(4, 5, 6));
+}
+
+TEST_CASE("a column-major N x 3 matrix is read one row per point") {
+  Eigen::MatrixX3d m(2, 3);
+  m << 1, 2, 3, 4, 5, 6;
+  CHECK(cloud_size(m) == 2);
+  CHECK(cloud_point(m, 1) == Eigen::Vector3d(4, 5, 6));
+}
+
+TEST_CASE("a strided view reads packed triples with a stride") {
+  const std::vector<double> xyzw = {1, 2, 3, 99, 4, 5, 6, 99};
+  const auto view = StridedCloudView<double>::packed(xyzw.data(), 2, 4 * sizeof(double));
+  CHECK(cloud_point(view, 1) == Eigen::Vector3d(4, 5, 6));
+}
+
+TEST_CASE_TEMPLATE("kd-tree radius search and nearest neighbour agree with brute force", C, TRIGRASP_TEST_CLOUD_TYPES) {
+  auto points = random_points(2000, 11);
+  // Non-finite points must be left out of the tree, and counted.
+  points[5] = Eigen::Vector3d(std::numeric_limits<double>::quiet_NaN(), 0, 0);
+  points[77] = Eigen::Vector3d(0, std::numeric_limits<double>::infinity(), 0);
+  const C rep = Make<C>::from(points);
+  const auto& cloud = as_cloud(rep);
+  const KdTree tree(cloud);
+  CHECK(tree.non_finite_count() == 2);
+  CHECK(tree.size() == points.size() - 2);
+
+  Rng rng(3);
+  for (int q = 0; q < 50; ++q) {
+    const Eigen::Vector3d query(rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2), rng.uniform(-0.2, 0.2));
+    const double radius = rng.uniform(0.005, 0.05);
+    std::vector<PointIndex> brute;
+    PointIndex nearest = 0;
+    double nearest_d2 = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!points[i].allFinite()) continue;
+      const double d2 = (points[i] - query).squaredNorm();
+      if (d2 <= radius * radius) brute.push_back(static_cast<PointIndex>(i));
+      if (d2 < nearest_d2) {
+        nearest_d2 = d2;
+        nearest = static_cast<PointIndex>(i);
+      }
+    }
+    auto found = tree.radius_search(query, radius);
+    std::sort(found.begin(), found.end());
+    CHECK(found == brute);
+    const auto [index, d2] = tree.nearest(query);
+    CHECK(index == nearest);
+    CHECK(d2 == doctest::Approx(nearest_d2));
+  }
+}
+
+TEST_CASE("a kd-tree is movable and keeps answering after the move") {
+  const auto points = random_points(300, 5);
+  KdTree<std::vector<Eigen::Vector3d>> a(points);
+  const auto before = a.radius_search(points[0], 0.05);
+  KdTree<std::vector<Eigen::Vector3d>> b(std::move(a));
+  CHECK(b.radius_search(points[0], 0.05) == before);
+}
+
+TEST_CASE("the random generator is reproducible and its distributions are sane") {
+  Rng a(42), b(42), c(43);
+  for (int i = 0; i < 100; ++i) CHECK(a() == b());
+  CHECK(a() != c());
+  Rng r(1);
+  double sum = 0, sum2 = 0;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.normal();
+    sum += x;
+    sum2 += x * x;
+  }
+  CHECK(std::abs(sum / n) < 0.01);
+  CHECK(std::abs(sum2 / n - 1.0) < 0.01);
+  std::vector<int> counts(7, 0);
+  for (int i = 0; i < 70000; ++i) ++counts[r.below(7)];
+  for (int k : counts) CHECK(std::abs(k - 10000) < 400);
+}
