@@ -29,9 +29,23 @@ target_include_directories(trigrasp INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(trigrasp INTERFACE Eigen3::Eigen nanoflann::nanoflann Threads::Threads)
+set(TRIGRASP_EXPORTED_TARGETS trigrasp)
+
+# Optional components: each a header set with its own dependency and its own INTERFACE target.
+# quality: Ferrari-Canny epsilon and wrench-space volume (trigrasp/quality.hpp), needs qhull.
+find_package(Qhull QUIET)
+if(TARGET Qhull::qhull_r)
+  add_library(trigrasp_quality INTERFACE)
+  add_library(trigrasp::quality ALIAS trigrasp_quality)
+  set_target_properties(trigrasp_quality PROPERTIES EXPORT_NAME quality)
+  target_link_libraries(trigrasp_quality INTERFACE trigrasp Qhull::qhull_r)
+  list(APPEND TRIGRASP_EXPORTED_TARGETS trigrasp_quality)
+else()
+  message(WARNING "qhull not found (apt-get install libqhull-dev): trigrasp::quality is not available")
+endif()
 
 # ---- install and export ----------------------------------------------------------------------
-install(TARGETS trigrasp EXPORT trigraspTargets)
+install(TARGETS ${TRIGRASP_EXPORTED_TARGETS} EXPORT trigraspTargets)
 install(DIRECTORY include/trigrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 set(TRIGRASP_CMAKE_DIR ${CMAKE_INSTALL_DATADIR}/cmake/trigrasp)  # header-only: arch-independent
 install(EXPORT trigraspTargets NAMESPACE trigrasp:: DESTINATION ${TRIGRASP_CMAKE_DIR})
@@ -47,7 +61,17 @@ find_dependency(Threads)
 find_dependency(Eigen3 3.4 NO_MODULE)
 find_dependency(nanoflann 1.4)
 
+# Optional components' dependencies: looked for quietly; a component is found when both its
+# dependency and its target are there. find_package(trigrasp REQUIRED COMPONENTS quality).
+find_package(Qhull QUIET)
+
 include("${CMAKE_CURRENT_LIST_DIR}/trigraspTargets.cmake")
+set(trigrasp_core_FOUND TRUE)
+if(TARGET trigrasp::quality AND TARGET Qhull::qhull_r)
+  set(trigrasp_quality_FOUND TRUE)
+else()
+  set(trigrasp_quality_FOUND FALSE)
+endif()
 check_required_components(trigrasp)
 ]=])
 configure_package_config_file(${PROJECT_BINARY_DIR}/trigraspConfig.cmake.in

@@ -7,13 +7,30 @@ add_executable(trigrasp_tests
   test_cloud.cpp
   test_normals.cpp
   test_sampling.cpp
+  test_contact_costs.cpp
+  test_force_closure.cpp
   test_version.cpp)
-target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp doctest::doctest trigrasp_project_options)
+target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality doctest::doctest
+  trigrasp_project_options)
 target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(trigrasp_tests PRIVATE
-  TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}"
-  TRIGRASP_TEST_DATA_DIR="${TRIGRASP_DATA_DIR}")
+target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")
 doctest_discover_tests(trigrasp_tests)
+
+# Tests on the third-party data (../shared/data): their own executable, disabled, loudly, when
+# the data folder is missing, so that a missing folder never passes for a green run.
+add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp)
+target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality doctest::doctest
+  trigrasp_project_options)
+target_include_directories(trigrasp_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(trigrasp_data_tests PRIVATE TRIGRASP_TEST_DATA_DIR="${TRIGRASP_DATA_DIR}")
+if(EXISTS "${TRIGRASP_DATA_DIR}/meshes")
+  doctest_discover_tests(trigrasp_data_tests TEST_PREFIX "data: ")
+else()
+  message(WARNING "TRIGRASP_DATA_DIR='${TRIGRASP_DATA_DIR}' has no meshes/: the data tests are DISABLED. "
+    "Put the shared data beside the repository or pass -DTRIGRASP_DATA_DIR=<shared/data>.")
+  add_test(NAME data.missing COMMAND trigrasp_data_tests)
+  set_tests_properties(data.missing PROPERTIES DISABLED TRUE)
+endif()
 
 # A type that is not a cloud must fail to compile with a message naming what to specialise.
 add_executable(trigrasp_compile_fail_not_a_cloud EXCLUDE_FROM_ALL compile_fail/not_a_cloud.cpp)

@@ -2,7 +2,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The umbrella header of the core (needs Eigen and nanoflann only). Optional parts that need
-// other libraries (NLopt, urdfdom, qhull, file readers) are included on their own.
+// other libraries are included on their own: trigrasp/quality.hpp (qhull, target
+// trigrasp::quality). The readers in trigrasp/io/ need nothing beyond the standard library.
 #pragma once
 
 #include "version.hpp"
@@ -12,3 +13,7 @@
 #include "cloud/kdtree.hpp"
 #include "normals.hpp"
 #include "sampling.hpp"
+#include "contact.hpp"
+#include "force_closure.hpp"
+#include "costs.hpp"
+#include "wrench_space.hpp"

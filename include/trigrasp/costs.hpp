@@ -1,0 +1,178 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The triplet costs of the paper (sec. III-B.2, III-B.3, problem (5)) as small policy types a
+// user can replace, and the objective that composes them:
+//
+//   minimise d(T) + w s(T)   subject to   T force closure, T within the hand's finger spacing.
+//
+// - HandSizeCost, d(T) (eq. 3): k1 (a_max - a)^2 for a <= a_max, k2 a above it, with a the
+//   triangle's area (m^2). Large triangles are preferred up to what the hand can span.
+// - HandShapeCost, s(T) (eq. 4): with f = m - c(T) (m the desired number of counter-overlapping
+//   pairs, c(T) the actual one), 0 when f = 0; when f > 0 the sum of the f smallest angular gaps
+//   theta_ij - 2 atan(mu) of the pairs that do not counter-overlap (how far each is from doing
+//   so); when f < 0 the sum of the |f| smallest 2 atan(mu) - theta_ij of the pairs that do.
+//   Radians.
+// - SpacingLimits: every pair of contacts between min_pair and max_pair metres apart, and at
+//   least one pair closer than closest_pair_below (the iCub's thumb can oppose two close fingers).
+//
+// A size policy is any type with `double operator()(double area_m2) const`; a shape policy any
+// type with `double operator()(const Triplet&, double mu, int desired_shape) const`.
+#pragma once
+
+#include "contact.hpp"
+#include "detail/check.hpp"
+#include "force_closure.hpp"
+
+#include <algorithm>
+#include <array>
+#include <concepts>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace trigrasp {
+
+/// Largest triangle area the iCub hand covers, m^2 (authors' implementation).
+inline constexpr double kIcubMaxTriangleArea = 0.00225;
+
+/// d(T), eq. 3. Defaults: the iCub's a_max; k1 = 1e5 m^-4 makes d(0) = 0.51, comparable to a
+/// shape mismatch of half a radian; k2 = 1e3 m^-2 makes crossing a_max cost at least 2.25.
+struct HandSizeCost {
+  double a_max = kIcubMaxTriangleArea;  ///< m^2, > 0
+  double k1 = 1e5;                      ///< m^-4, >= 0
+  double k2 = 1e3;                      ///< m^-2, >= 0
+
+  double operator()(double area) const {
+    return area <= a_max ? k1 * (a_max - area) * (a_max - area) : k2 * area;
+  }
+  void validate() const {
+    detail::require_positive("HandSizeCost", "a_max", a_max);
+    detail::require_non_negative("HandSizeCost", "k1", k1);
+    detail::require_non_negative("HandSizeCost", "k2", k2);
+  }
+};
+
+/// s(T), eq. 4 (as the paper writes it; the authors' code also multiplied by |f|^3).
+struct HandShapeCost {
+  double operator()(const Triplet& t, double mu, int desired_shape) const {
+    const int c = counter_overlap_count(t, mu);
+    const int f = desired_shape - c;
+    if (f == 0) return 0.0;
+    const double limit = 2.0 * cone_half_angle(mu);
+    std::array<double, 3> gaps{};
+    int n = 0;
+    for (const auto& [i, j] : kTripletPairs) {
+      const double theta = opposition_angle(t[i].normal, t[j].normal);
+      const bool overlapping = theta < limit;
+      if (f > 0 && !overlapping) gaps[n++] = theta - limit;  // how far from overlapping
+      if (f < 0 && overlapping) gaps[n++] = limit - theta;   // how far from not overlapping
+    }
+    std::sort(gaps.begin(), gaps.begin() + n);
+    double s = 0.0;
+    for (int k = 0; k < std::min(n, std::abs(f)); ++k) s += gaps[k];
+    return s;
+  }
+};
+
+/// The hand's finger-spacing limits on a triplet. Defaults: the iCub hand (authors' numbers).
+struct SpacingLimits {
+  double min_pair = 0.01;            ///< metres: fingertips cannot be closer
+  double max_pair = 0.08;            ///< metres: the hand cannot span more
+  double closest_pair_below = 0.06;  ///< metres: at least one pair this close (inf: no such rule)
+
+  bool admits(const Triplet& t) const {
+    double closest = std::numeric_limits<double>::infinity();
+    for (const auto& [i, j] : kTripletPairs) {
+      const double d = (t[i].position - t[j].position).norm();
+      if (!(d >= min_pair && d <= max_pair)) return false;
+      closest = std::min(closest, d);
+    }
+    return closest < closest_pair_below;
+  }
+  void validate() const {
+    detail::require_non_negative("SpacingLimits", "min_pair", min_pair);
+    detail::require_positive("SpacingLimits", "max_pair", max_pair);
+    if (!(min_pair < max_pair)) detail::throw_invalid("SpacingLimits", "min_pair", min_pair, "must be below max_pair");
+    if (!(closest_pair_below > min_pair)) {
+      detail::throw_invalid("SpacingLimits", "closest_pair_below", closest_pair_below, "must exceed min_pair");
+    }
+  }
+};
+
+template <class P>
+concept SizeCostPolicy = requires(const P& p, double area) {
+  { p(area) } -> std::convertible_to<double>;
+};
+template <class P>
+concept ShapeCostPolicy = requires(const P& p, const Triplet& t, double mu, int m) {
+  { p(t, mu, m) } -> std::convertible_to<double>;
+};
+
+/// Why a triplet is not a candidate.
+enum class TripletVerdict : std::uint8_t { Feasible, OutsideSpacing, NotForceClosure, InvalidInput };
+
+inline const char* to_string(TripletVerdict v) {
+  switch (v) {
+    case TripletVerdict::Feasible: return "feasible";
+    case TripletVerdict::OutsideSpacing: return "outside the hand's finger spacing";
+    case TripletVerdict::NotForceClosure: return "not force closure";
+    case TripletVerdict::InvalidInput: return "invalid input";
+  }
+  return "unknown";
+}
+
+struct TripletEvaluation {
+  TripletVerdict verdict = TripletVerdict::InvalidInput;
+  double cost = std::numeric_limits<double>::infinity();  ///< d + w s; +inf unless feasible
+  double size_cost = 0.0;                                 ///< d(T)
+  double shape_cost = 0.0;                                ///< s(T), radians
+  double area = 0.0;                                      ///< m^2
+  int shape = 0;                                          ///< c(T), counter-overlapping pairs
+  bool feasible() const { return verdict == TripletVerdict::Feasible; }
+};
+
+/// Problem (5): cost d + w s under force closure and the spacing limits, for one desired shape.
+template <SizeCostPolicy SizeCost = HandSizeCost, ShapeCostPolicy ShapeCost = HandShapeCost>
+struct GraspObjective {
+  double mu = 0.6;         ///< Coulomb friction coefficient (> 0); the paper used 0.6
+  double weight = 1.0;     ///< w, per radian (>= 0)
+  int desired_shape = 2;   ///< m, counter-overlapping pairs wanted, 0..3
+  SizeCost size_cost{};
+  ShapeCost shape_cost{};
+  SpacingLimits spacing{};
+
+  /// Throws std::invalid_argument naming the first bad parameter.
+  void validate() const {
+    detail::require_positive("GraspObjective", "mu", mu);
+    detail::require_non_negative("GraspObjective", "weight", weight);
+    if (desired_shape < 0 || desired_shape > 3) {
+      detail::throw_invalid("GraspObjective", "desired_shape", desired_shape, "must be 0, 1, 2 or 3");
+    }
+    if constexpr (requires { size_cost.validate(); }) size_cost.validate();
+    spacing.validate();
+  }
+
+  /// Cheap checks first: spacing (a few distances), then force closure, then the costs.
+  TripletEvaluation evaluate(const Triplet& t) const {
+    TripletEvaluation e;
+    if (!detail::triplet_input_ok(t, mu)) return e;
+    if (!spacing.admits(t)) {
+      e.verdict = TripletVerdict::OutsideSpacing;
+      return e;
+    }
+    if (!is_force_closure(t, mu)) {
+      e.verdict = TripletVerdict::NotForceClosure;
+      return e;
+    }
+    e.verdict = TripletVerdict::Feasible;
+    e.area = triangle_area(t);
+    e.shape = counter_overlap_count(t, mu);
+    e.size_cost = size_cost(e.area);
+    e.shape_cost = shape_cost(t, mu, desired_shape);
+    e.cost = e.size_cost + weight * e.shape_cost;
+    return e;
+  }
+};
+
+}  // namespace trigrasp

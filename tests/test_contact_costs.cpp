@@ -1,0 +1,107 @@
+// The costs against their formulas (paper eqs. 3 and 4) at chosen points, and the objective.
+#include <trigrasp/costs.hpp>
+
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+using namespace trigrasp;
+
+namespace {
+constexpr double kPi = std::numbers::pi;
+Contact on_circle(double degrees, double r) {
+  const double a = degrees * kPi / 180.0;
+  const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
+  return {r * n, n};
+}
+Triplet circle(double a0, double a1, double a2, double r = 0.03) {
+  return {on_circle(a0, r), on_circle(a1, r), on_circle(a2, r)};
+}
+}  // namespace
+
+TEST_CASE("hand-size cost d(T), eq. 3, on both sides of a_max") {
+  HandSizeCost d;
+  d.a_max = 0.002;
+  d.k1 = 2e5;
+  d.k2 = 7e2;
+  CHECK(d(0.0) == doctest::Approx(2e5 * 0.002 * 0.002));
+  CHECK(d(0.0005) == doctest::Approx(2e5 * 0.0015 * 0.0015));
+  CHECK(d(0.002) == doctest::Approx(0.0));  // a = a_max: the quadratic branch, zero
+  CHECK(d(0.0020001) == doctest::Approx(7e2 * 0.0020001));
+  CHECK(d(0.01) == doctest::Approx(7.0));
+  // Larger areas are better up to a_max, and worse past it.
+  CHECK(d(0.001) < d(0.0005));
+  CHECK(d(0.003) > d(0.0019));
+}
+
+TEST_CASE("triangle area of a known triangle") {
+  const Triplet t = {Contact{{0, 0, 0}, {0, 0, 1}}, Contact{{0.04, 0, 0}, {0, 0, 1}}, Contact{{0, 0.03, 0}, {0, 0, 1}}};
+  CHECK(triangle_area(t) == doctest::Approx(0.5 * 0.04 * 0.03));
+}
+
+TEST_CASE("hand-shape cost s(T), eq. 4, against hand-computed gaps") {
+  const HandShapeCost s;
+  const double mu = 0.6;
+  const double limit = 2 * std::atan(mu);  // 1.0808 rad
+  // 0, 150, 210 degrees: thetas are 30, 30 and 120 degrees: c = 2.
+  const Triplet t = circle(0, 150, 210);
+  REQUIRE(counter_overlap_count(t, mu) == 2);
+  const double th_small = 30 * kPi / 180, th_big = 120 * kPi / 180;
+  CHECK(s(t, mu, 2) == 0.0);
+  // Want 3: one more pair must overlap; its gap is theta - limit.
+  CHECK(s(t, mu, 3) == doctest::Approx(th_big - limit));
+  // Want 1: one overlapping pair too many; the smallest of limit - theta over the overlapping pairs.
+  CHECK(s(t, mu, 1) == doctest::Approx(limit - th_small));
+  // Want 0: both overlapping pairs must go.
+  CHECK(s(t, mu, 0) == doctest::Approx(2 * (limit - th_small)));
+  // 0, 90, 180: thetas 0 (antipodal), 90, 90 degrees: c = 1; want 3 sums both 90-degree gaps.
+  const Triplet u = circle(0, 90, 180);
+  REQUIRE(counter_overlap_count(u, mu) == 1);
+  CHECK(s(u, mu, 3) == doctest::Approx(2 * (kPi / 2 - limit)));
+  CHECK(s(u, mu, 0) == doctest::Approx(limit - 0.0));
+}
+
+TEST_CASE("spacing limits and the objective d + w s under force closure") {
+  SpacingLimits limits;  // iCub: 0.01 .. 0.08 m, one pair closer than 0.06 m
+  CHECK(limits.admits(circle(0, 120, 240, 0.03)));    // sides 0.052 m
+  CHECK_FALSE(limits.admits(circle(0, 120, 240, 0.05)));  // sides 0.087 m: too wide
+  CHECK_FALSE(limits.admits(circle(0, 1, 180, 0.03)));    // a pair 0.5 mm apart
+  CHECK_FALSE(limits.admits(circle(0, 120, 240, 0.036)));  // sides 0.062 m: no close pair
+  GraspObjective<> objective;
+  objective.mu = 0.6;
+  objective.weight = 0.5;
+  objective.desired_shape = 3;
+  const Triplet t = circle(0, 150, 210, 0.03);
+  const auto e = objective.evaluate(t);
+  REQUIRE(e.feasible());
+  CHECK(e.shape == 2);
+  CHECK(e.cost == doctest::Approx(HandSizeCost{}(triangle_area(t)) + 0.5 * HandShapeCost{}(t, 0.6, 3)));
+  CHECK(objective.evaluate(circle(0, 120, 240, 0.05)).verdict == TripletVerdict::OutsideSpacing);
+  const Eigen::Vector3d up(0, 0, 1);
+  const Triplet flat = {Contact{{0, 0, 0}, up}, Contact{{0.03, 0, 0}, up}, Contact{{0, 0.03, 0}, up}};
+  CHECK(objective.evaluate(flat).verdict == TripletVerdict::NotForceClosure);
+  CHECK(std::isinf(objective.evaluate(flat).cost));
+
+  objective.mu = 0;
+  CHECK_THROWS_WITH_AS(objective.validate(), doctest::Contains("mu"), std::invalid_argument);
+  objective.mu = 0.6;
+  objective.desired_shape = 4;
+  CHECK_THROWS_WITH_AS(objective.validate(), doctest::Contains("desired_shape"), std::invalid_argument);
+  objective.desired_shape = 1;
+  objective.spacing.min_pair = 0.1;
+  CHECK_THROWS_AS(objective.validate(), std::invalid_argument);
+}
+
+// A user's own policy: any callable of the right shape.
+struct FlatSizeCost {
+  double operator()(double) const { return 1.0; }
+};
+TEST_CASE("a user-supplied cost policy replaces the default") {
+  GraspObjective<FlatSizeCost> objective;
+  objective.mu = 0.6;
+  objective.desired_shape = 2;
+  const auto e = objective.evaluate(circle(0, 150, 210, 0.03));
+  REQUIRE(e.feasible());
+  CHECK(e.cost == doctest::Approx(1.0));
+}
