@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <array>
 #include <concepts>
+#include <utility>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -68,7 +69,9 @@ struct HandShapeCost {
       if (f > 0 && !overlapping) gaps[n++] = theta - limit;  // how far from overlapping
       if (f < 0 && overlapping) gaps[n++] = limit - theta;   // how far from not overlapping
     }
-    std::sort(gaps.begin(), gaps.begin() + n);
+    for (int a = 1; a < n; ++a) {  // insertion sort of at most three gaps
+      for (int b = a; b > 0 && gaps[b] < gaps[b - 1]; --b) std::swap(gaps[b], gaps[b - 1]);
+    }
     double s = 0.0;
     for (int k = 0; k < std::min(n, std::abs(f)); ++k) s += gaps[k];
     return s;

@@ -1,6 +1,8 @@
 // Uses the installed headers: normals and sampling on a tiny synthetic plane.
+#include <trigrasp/quality.hpp>
 #include <trigrasp/trigrasp.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <vector>
 
@@ -12,6 +14,19 @@ int main() {
   const auto normals = trigrasp::estimate_normals(plane, {});
   const auto sample = trigrasp::voxel_sample(plane, 0.01);
   std::printf("trigrasp %s: %zu valid normals, %zu voxels\n", trigrasp::kVersion, normals.valid_count, sample.size());
+  // Three fingers 120 degrees apart around a sphere: force closure, with a positive epsilon.
+  trigrasp::Triplet t;
+  for (int i = 0; i < 3; ++i) {
+    const double a = 2.0943951023931953 * i;
+    const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
+    t[static_cast<std::size_t>(i)] = {0.04 * n, n};
+  }
+  const bool fc = trigrasp::is_force_closure(t, 0.5);
+  const double epsilon = trigrasp::grasp_wrench_space(t, 0.5).epsilon;
+  std::printf("force closure %d, epsilon %.3f\n", fc ? 1 : 0, epsilon);
   // The plane z = 0.5 seen from the origin: every normal is -z.
-  return normals.valid_count == plane.size() && normals.normal[0].z() < -0.999 && sample.size() == 16 ? 0 : 1;
+  return normals.valid_count == plane.size() && normals.normal[0].z() < -0.999 && sample.size() == 16 && fc &&
+                 epsilon > 0.0
+             ? 0
+             : 1;
 }
