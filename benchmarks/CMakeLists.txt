@@ -11,3 +11,19 @@ target_link_libraries(trigrasp_bench_front_end PRIVATE trigrasp::trigrasp benchm
 add_executable(trigrasp_bench_geometry bench_geometry.cpp)
 target_link_libraries(trigrasp_bench_geometry PRIVATE trigrasp::trigrasp trigrasp::quality benchmark::benchmark
   trigrasp_project_options)
+
+# Optional comparison with PCL (never required; off by default and in CI).
+option(TRIGRASP_BENCHMARK_AGAINST_PCL "Build the normals benchmark against PCL's NormalEstimation (needs libpcl-dev)" OFF)
+if(TRIGRASP_BENCHMARK_AGAINST_PCL)
+  # PCL's own package config drags in all of VTK; the four libraries used here are enough.
+  find_path(PCL_INCLUDE_DIR pcl/point_types.h PATH_SUFFIXES pcl-1.13 pcl-1.12 REQUIRED)
+  foreach(lib pcl_common pcl_features pcl_search pcl_kdtree)
+    find_library(${lib}_LIBRARY ${lib} REQUIRED)
+    list(APPEND TRIGRASP_PCL_LIBRARIES ${${lib}_LIBRARY})
+  endforeach()
+  find_package(FLANN QUIET)
+  add_executable(trigrasp_bench_normals_vs_pcl bench_normals_vs_pcl.cpp)
+  target_include_directories(trigrasp_bench_normals_vs_pcl PRIVATE ${PCL_INCLUDE_DIR})
+  target_link_libraries(trigrasp_bench_normals_vs_pcl PRIVATE trigrasp::trigrasp benchmark::benchmark
+    ${TRIGRASP_PCL_LIBRARIES})
+endif()

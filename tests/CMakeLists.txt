@@ -9,6 +9,7 @@ add_executable(trigrasp_tests
   test_sampling.cpp
   test_contact_costs.cpp
   test_force_closure.cpp
+  test_search.cpp
   test_version.cpp)
 target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality doctest::doctest
   trigrasp_project_options)

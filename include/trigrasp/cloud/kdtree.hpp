@@ -86,6 +86,21 @@ class KdTree {
     return out;
   }
 
+  /// Cloud indices of the (up to) k points nearest to `query`, nearest first.
+  std::vector<PointIndex> knn(const Eigen::Vector3d& query, std::size_t k) const {
+    k = std::min(k, finite_count_);
+    std::vector<std::size_t> local(k);
+    std::vector<double> d2(k);
+    if (k == 0) return {};
+    nanoflann::KNNResultSet<double, std::size_t> set(k);
+    set.init(local.data(), d2.data());
+    index_->findNeighbors(set, query.data(), nanoflann::SearchParams());
+    std::vector<PointIndex> out;
+    out.reserve(set.size());
+    for (std::size_t i = 0; i < set.size(); ++i) out.push_back(adaptor_->to_cloud(local[i]));
+    return out;
+  }
+
   /// Cloud index of the point nearest to `query` and its squared distance; an empty tree
   /// returns {max PointIndex, +inf}.
   std::pair<PointIndex, double> nearest(const Eigen::Vector3d& query) const {
