@@ -13,7 +13,10 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <algorithm>
 #include <string>
+#include <thread>
+#include <vector>
 
 using namespace trigrasp;
 using namespace trigrasp::test;
@@ -222,4 +225,21 @@ TEST_CASE("epsilon quality: zero without force closure, invariant to rigid motio
   CHECK(qf.epsilon == 0.0);
   Triplet line = {Contact{{0, 0, 0}, {0, 1, 0}}, Contact{{0.02, 0, 0}, {0, -1, 0}}, Contact{{0.05, 0, 0}, {0, 1, 0}}};
   CHECK(grasp_wrench_space(line, 0.5).volume == 0.0);
+}
+
+TEST_CASE("the quality hull is thread-safe: four threads give the serial answers") {
+  std::vector<Triplet> ts;
+  Rng rng(77);
+  for (int k = 0; k < 64; ++k) ts.push_back({sphere_contact(rng, 0.04), sphere_contact(rng, 0.04), sphere_contact(rng, 0.04)});
+  std::vector<double> serial(ts.size()), parallel(ts.size());
+  for (std::size_t k = 0; k < ts.size(); ++k) serial[k] = grasp_wrench_space(ts[k], 0.7).epsilon;
+  std::vector<std::thread> pool;
+  for (std::size_t w = 0; w < 4; ++w) {
+    pool.emplace_back([&, w] {
+      for (std::size_t k = w; k < ts.size(); k += 4) parallel[k] = grasp_wrench_space(ts[k], 0.7).epsilon;
+    });
+  }
+  for (auto& t : pool) t.join();
+  CHECK(parallel == serial);
+  CHECK(std::count_if(serial.begin(), serial.end(), [](double e) { return e > 0; }) > 10);
 }
