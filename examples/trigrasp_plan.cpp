@@ -2,6 +2,8 @@
 // soup can seen by the iCub's eyes) and reports what each implemented stage of the pipeline
 // produces. Grasp search, hand and arm inverse kinematics are added stage by stage.
 #include <trigrasp/trigrasp.hpp>
+#include <trigrasp/search/dpso.hpp>
+#include <trigrasp/search/shapes.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
 #include <algorithm>
@@ -100,7 +102,35 @@ int main(int argc, char** argv) {
                 normals.valid_count ? err / static_cast<double>(normals.valid_count) * 180.0 / std::numbers::pi : 0.0);
     std::printf("time (tree + sampling + normals): %.2f ms\n",
                 std::chrono::duration<double, std::milli>(t1 - t0).count());
-    std::printf("grasp search, hand and arm IK: not implemented yet in this version\n");
+
+    // Triplet search: one swarm per grasp shape, in parallel (paper sec. III-C).
+    const auto contacts = trigrasp::ContactSet::from_sample(view.points, sample, normals);
+    trigrasp::GraspObjective<> objective;
+    objective.mu = std::tan(0.8);  // friction cone half-angle 0.8 rad, as the authors' implementation
+    trigrasp::SearchOptions search;
+    search.seed = static_cast<std::uint64_t>(seed);
+    search.time_budget = 0.5;
+    const auto t2 = clock::now();
+    const auto results = trigrasp::search_shapes(trigrasp::Dpso{}, contacts, objective, {0, 1, 2, 3}, search);
+    const auto t3 = clock::now();
+    std::printf("triplet search (DPSO, mu %.2f, %zu contacts, 4 shapes in parallel): %.2f ms\n", objective.mu,
+                contacts.size(), std::chrono::duration<double, std::milli>(t3 - t2).count());
+    for (const auto& r : results) {
+      if (!r.found()) {
+        std::printf("  shape %d: none: %s\n", r.desired_shape, r.reason().c_str());
+        continue;
+      }
+      const auto& b = r.best[0];
+      const auto t = contacts.triplet(b.indices);
+      std::printf("  shape %d: cost %.4f (d %.4f, s %.4f rad), area %.5f m^2, shape %d, margin %.3f rad, %zu evaluations\n",
+                  r.desired_shape, b.evaluation.cost, b.evaluation.size_cost, b.evaluation.shape_cost, b.evaluation.area,
+                  b.evaluation.shape, trigrasp::force_closure_margin(t, objective.mu), r.evaluations);
+      for (const auto& c : t) {
+        std::printf("    contact (%.4f, %.4f, %.4f) m, normal (%.3f, %.3f, %.3f)\n", c.position.x(), c.position.y(),
+                    c.position.z(), c.normal.x(), c.normal.y(), c.normal.z());
+      }
+    }
+    std::printf("hand and arm inverse kinematics: not implemented yet in this version\n");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "trigrasp-plan: %s\n", e.what());
     return 2;
