@@ -85,6 +85,29 @@ inline bool plane_frame(const Triplet& t, PlaneFrame& f) {
   return true;
 }
 
+// The open cone about -normal, of cosine cos_cone, cut by the plane of `f`: the sector's
+// bisector (bx, by) in the plane's (u, v) axes and its half-angle's cosine and sine.
+// `meets` is false when the cone misses the plane.
+struct SectorInPlane {
+  bool meets = false;
+  double bx = 0, by = 0, cos_phi = 1, sin_phi = 0;
+};
+
+inline SectorInPlane sector_in_plane(const Eigen::Vector3d& normal, const PlaneFrame& f, double cos_cone) {
+  SectorInPlane s;
+  const double ex = -normal.dot(f.u);
+  const double ey = -normal.dot(f.v);
+  const double cos_b2 = ex * ex + ey * ey;  // squared cosine of the angle between the cone axis and the plane
+  if (!(cos_b2 > cos_cone * cos_cone)) return s;
+  const double cos_b = std::sqrt(cos_b2);
+  s.meets = true;
+  s.cos_phi = cos_cone / cos_b;
+  s.sin_phi = std::sqrt(std::max(0.0, 1.0 - s.cos_phi * s.cos_phi));
+  s.bx = ex / cos_b;
+  s.by = ey / cos_b;
+  return s;
+}
+
 /// True when the six vectors positively span R^3 (the origin is strictly inside their convex hull).
 inline bool positively_span_r3(const std::array<Eigen::Vector3d, 6>& w) {
   bool any_plane = false;
@@ -117,18 +140,14 @@ inline PlanarGrasp planar_friction_sectors(const Triplet& t, double mu) {
   g.plane_normal = f.k;
   const double cos_cone = 1.0 / std::sqrt(1.0 + mu * mu);  // cos(atan(mu))
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d axis = -t[i].normal;
-    const Eigen::Vector3d in_plane = axis - axis.dot(f.k) * f.k;
-    const double cos_b = in_plane.norm();  // cosine of the angle between the cone axis and S
+    const detail::SectorInPlane c = detail::sector_in_plane(t[i].normal, f, cos_cone);
     PlanarSector& s = g.sectors[i];
-    if (!(cos_b > cos_cone)) continue;  // the open cone misses S
+    if (!c.meets) continue;  // the open cone misses S
     s.meets_plane = true;
-    s.bisector = in_plane / cos_b;
-    const double cos_phi = cos_cone / cos_b;
-    const double sin_phi = std::sqrt(std::max(0.0, 1.0 - cos_phi * cos_phi));
-    s.half_angle = std::atan2(sin_phi, cos_phi);
+    s.bisector = c.bx * f.u + c.by * f.v;
+    s.half_angle = std::atan2(c.sin_phi, c.cos_phi);
     const Eigen::Vector3d side = f.k.cross(s.bisector);
-    s.edges = {cos_phi * s.bisector + sin_phi * side, cos_phi * s.bisector - sin_phi * side};
+    s.edges = {c.cos_phi * s.bisector + c.sin_phi * side, c.cos_phi * s.bisector - c.sin_phi * side};
   }
   return g;
 }
@@ -142,21 +161,15 @@ inline bool is_force_closure(const Triplet& t, double mu) {
   const double inv_len = 1.0 / f.length;  // moments in units of the triangle's size
   std::array<Eigen::Vector3d, 6> w;
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d axis = -t[i].normal;
-    const double ex = axis.dot(f.u);
-    const double ey = axis.dot(f.v);
-    const double cos_b2 = ex * ex + ey * ey;
-    if (!(cos_b2 > cos_cone * cos_cone)) return false;  // this cone misses the plane
-    const double cos_b = std::sqrt(cos_b2);
-    const double cos_phi = cos_cone / cos_b;
-    const double sin_phi = std::sqrt(std::max(0.0, 1.0 - cos_phi * cos_phi));
-    const double bx = ex / cos_b, by = ey / cos_b;  // bisector in (u, v)
+    const detail::SectorInPlane c = detail::sector_in_plane(t[i].normal, f, cos_cone);
+    if (!c.meets) return false;  // this cone misses the plane
     const Eigen::Vector3d d = t[i].position - t[0].position;
     const double qx = d.dot(f.u) * inv_len, qy = d.dot(f.v) * inv_len;
     for (int s = 0; s < 2; ++s) {
+      // The sector's edges, bisector turned by +-phi in the plane (k x u = v, k x v = -u).
       const double sign = s == 0 ? 1.0 : -1.0;
-      const double fx = cos_phi * bx - sign * sin_phi * by;
-      const double fy = cos_phi * by + sign * sin_phi * bx;
+      const double fx = c.cos_phi * c.bx - sign * c.sin_phi * c.by;
+      const double fy = c.cos_phi * c.by + sign * c.sin_phi * c.bx;
       w[2 * i + s] = Eigen::Vector3d(fx, fy, qx * fy - qy * fx);
     }
   }
