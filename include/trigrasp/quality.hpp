@@ -14,7 +14,6 @@
 #include "wrench_space.hpp"
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 
 extern "C" {
 #include <libqhull_r/qhull_ra.h>
@@ -49,32 +48,32 @@ inline GraspWrenchSpace grasp_wrench_space(const Triplet& t, double mu, const Wr
   const Eigen::Matrix<double, 6, Eigen::Dynamic> w = primitive_wrenches(t, mu, o);
   if (!w.allFinite()) return out;
   out.valid = true;
-  // Affine rank: with three equal normals, say, every wrench has the same normal force and the
-  // hull is flat in 6-D although the wrenches span R^6 linearly.
-  const Eigen::Matrix<double, 6, 1> centre = w.rowwise().mean();
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(w.colwise() - centre);
-  lu.setThreshold(1e-10);
-  if (lu.rank() < 6) return out;  // flat: the origin cannot be interior
+  if (!detail::hull_is_full_dimensional(w)) return out;  // flat: the origin cannot be interior
 
   std::vector<coordT> points(w.data(), w.data() + w.size());  // column-major 6 x n: point per column
   const int n = static_cast<int>(w.cols());
   std::FILE* sink = std::fopen("/dev/null", "w");  // qhull's messages; never shared between calls
+  std::FILE* messages = sink ? sink : stderr;
   qhT qh_storage;
   qhT* qh = &qh_storage;
-  qh_zero(qh, sink ? sink : stderr);
-  char flags[] = "qhull Qt";
-  int exitcode = qh_new_qhull(qh, 6, n, points.data(), False, flags, nullptr, sink ? sink : stderr);
-  if (exitcode != 0) {
-    // A precision error on nearly flat input: retry with joggled input (perturbed by ~1e-11).
+  auto release = [&] {
     qh_freeqhull(qh, !qh_ALL);
     int curlong = 0, totlong = 0;
     qh_memfreeshort(qh, &curlong, &totlong);
-    qh_zero(qh, sink ? sink : stderr);
+  };
+  qh_zero(qh, messages);
+  char flags[] = "qhull Qt";
+  int exitcode = qh_new_qhull(qh, 6, n, points.data(), False, flags, nullptr, messages);
+  if (exitcode != 0) {
+    // A precision error on nearly flat input: retry with joggled input (perturbed by ~1e-11).
+    release();
+    qh_zero(qh, messages);
     char joggle[] = "qhull QJ";
-    exitcode = qh_new_qhull(qh, 6, n, points.data(), False, joggle, nullptr, sink ? sink : stderr);
+    exitcode = qh_new_qhull(qh, 6, n, points.data(), False, joggle, nullptr, messages);
   }
   if (exitcode == 0) {
     // The mean of the wrenches lies inside the hull: the apex of the volume's simplices.
+    const Eigen::Matrix<double, 6, 1> centre = w.rowwise().mean();
     double epsilon = std::numeric_limits<double>::infinity();
     double volume = 0.0;
     bool inside = true;
@@ -101,9 +100,7 @@ inline GraspWrenchSpace grasp_wrench_space(const Triplet& t, double mu, const Wr
   } else {
     out.valid = false;
   }
-  qh_freeqhull(qh, !qh_ALL);
-  int curlong = 0, totlong = 0;
-  qh_memfreeshort(qh, &curlong, &totlong);
+  release();
   if (sink) std::fclose(sink);
   return out;
 }

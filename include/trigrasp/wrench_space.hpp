@@ -66,6 +66,18 @@ inline Eigen::Matrix<double, 6, Eigen::Dynamic> primitive_wrenches(const Triplet
   return w;
 }
 
+namespace detail {
+/// True when the wrenches' affine hull is all of R^6, so the hull can have an interior. With
+/// three equal normals, say, every wrench has the same normal force: the hull is flat although
+/// the wrenches span R^6 linearly.
+inline bool hull_is_full_dimensional(const Eigen::Matrix<double, 6, Eigen::Dynamic>& w) {
+  const Eigen::Matrix<double, 6, 1> mean = w.rowwise().mean();
+  Eigen::FullPivLU<Eigen::MatrixXd> lu(w.colwise() - mean);
+  lu.setThreshold(1e-10);
+  return lu.rank() == 6;
+}
+}  // namespace detail
+
 /// Force closure decided in wrench space with linearised cones, by linear programming: the
 /// origin is strictly inside the convex hull of the primitive wrenches iff their affine hull is
 /// 6-D and some convex combination with every weight >= t > 0 sums to zero. The LP maximises t.
@@ -77,10 +89,7 @@ inline bool wrench_space_force_closure(const Triplet& t, double mu, int edges = 
   o.edges = edges;
   const Eigen::Matrix<double, 6, Eigen::Dynamic> w = primitive_wrenches(t, mu, o);
   if (!w.allFinite()) return false;
-  const Eigen::Matrix<double, 6, 1> mean = w.rowwise().mean();
-  Eigen::FullPivLU<Eigen::MatrixXd> lu(w.colwise() - mean);
-  lu.setThreshold(1e-10);
-  if (lu.rank() < 6) return false;  // flat hull: no interior
+  if (!detail::hull_is_full_dimensional(w)) return false;  // flat hull: no interior
   // Weights l_k = m_k + t with m_k, t >= 0:  W m + t (W 1) = 0,  1^T m + n t = 1;  maximise t.
   const Eigen::Index n = w.cols();
   Eigen::MatrixXd a(7, n + 1);
