@@ -89,9 +89,9 @@ class KdTree {
   /// Cloud indices of the (up to) k points nearest to `query`, nearest first.
   std::vector<PointIndex> knn(const Eigen::Vector3d& query, std::size_t k) const {
     k = std::min(k, finite_count_);
+    if (k == 0) return {};
     std::vector<std::size_t> local(k);
     std::vector<double> d2(k);
-    if (k == 0) return {};
     nanoflann::KNNResultSet<double, std::size_t> set(k);
     set.init(local.data(), d2.data());
     index_->findNeighbors(set, query.data(), nanoflann::SearchParams());

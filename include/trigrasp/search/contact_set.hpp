@@ -8,6 +8,7 @@
 
 #include "../cloud/kdtree.hpp"
 #include "../contact.hpp"
+#include "../force_closure.hpp"
 #include "../normals.hpp"
 #include "../sampling.hpp"
 
@@ -32,7 +33,7 @@ class ContactSet {
     }
     for (std::size_t k = 0; k < contacts_.size(); ++k) {
       const auto& c = contacts_[k];
-      if (!c.position.allFinite() || !c.normal.allFinite() || std::abs(c.normal.norm() - 1.0) > 1e-6) {
+      if (!c.position.allFinite() || !detail::unit_and_finite(c.normal)) {
         throw std::invalid_argument("trigrasp::ContactSet: contact " + std::to_string(k) +
                                     " has a non-finite position or a normal that is not unit");
       }

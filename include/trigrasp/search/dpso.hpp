@@ -67,10 +67,9 @@ struct Dpso {
 
   template <class Objective>
   SearchResult run(const ContactSet& contacts, const Objective& objective, const SearchOptions& options) const {
-    options.validate("Dpso");
-    objective.validate();
+    const bool enough_contacts = detail::start_search("Dpso", contacts, objective, options);
     parameters.validate();
-    if (contacts.size() < 3) return detail::too_few_contacts(objective);
+    if (!enough_contacts) return detail::too_few_contacts(objective);
     detail::SearchState state(contacts, objective, options);
     Rng rng(options.seed);
     const auto n = static_cast<std::uint64_t>(contacts.size());

@@ -186,6 +186,16 @@ SearchResult too_few_contacts(const Objective& objective) {
   return r;
 }
 
+/// Every searcher's first step: throws on bad options or objective; false when there are fewer
+/// than 3 contacts (the caller then returns too_few_contacts).
+template <class Objective>
+bool start_search(const char* where, const ContactSet& contacts, const Objective& objective,
+                  const SearchOptions& options) {
+  options.validate(where);
+  objective.validate();
+  return contacts.size() >= 3;
+}
+
 }  // namespace detail
 
 /// The exact optimum: every triplet whose pairs are all within `objective.spacing.max_pair`,
@@ -194,18 +204,16 @@ SearchResult too_few_contacts(const Objective& objective) {
 struct ExhaustiveSearch {
   template <class Objective>
   SearchResult run(const ContactSet& contacts, const Objective& objective, const SearchOptions& options) const {
-    options.validate("ExhaustiveSearch");
-    objective.validate();
-    if (contacts.size() < 3) return detail::too_few_contacts(objective);
+    if (!detail::start_search("ExhaustiveSearch", contacts, objective, options)) return detail::too_few_contacts(objective);
     detail::SearchState state(contacts, objective, options);
     const double reach = objective.spacing.max_pair;
     std::vector<PointIndex> later;
     for (PointIndex i = 0; i < contacts.size(); ++i) {
       later.clear();
-      for (PointIndex j : contacts.tree().radius_search(contacts[i].position, reach)) {
+      contacts.tree().for_each_in_radius(contacts[i].position, reach, [&](PointIndex j, double) {
         if (j > i) later.push_back(j);
-      }
-      std::sort(later.begin(), later.end());
+      });
+      std::sort(later.begin(), later.end());  // by index: each triplet once, in a fixed order
       for (std::size_t a = 0; a < later.size(); ++a) {
         for (std::size_t b = a + 1; b < later.size(); ++b) {
           const PointIndex j = later[a], k = later[b];
@@ -225,9 +233,7 @@ struct ExhaustiveSearch {
 struct RandomSearch {
   template <class Objective>
   SearchResult run(const ContactSet& contacts, const Objective& objective, const SearchOptions& options) const {
-    options.validate("RandomSearch");
-    objective.validate();
-    if (contacts.size() < 3) return detail::too_few_contacts(objective);
+    if (!detail::start_search("RandomSearch", contacts, objective, options)) return detail::too_few_contacts(objective);
     detail::SearchState state(contacts, objective, options);
     Rng rng(options.seed);
     const std::uint64_t n = contacts.size();
