@@ -3,43 +3,22 @@
 // shared iCub views), 1 and 2 threads.
 //
 //   ./build/benchmarks/trigrasp_bench_front_end --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include "bumpy_surface.hpp"
+
 #include <trigrasp/trigrasp.hpp>
 
 #include <benchmark/benchmark.h>
 
-#include <cmath>
-#include <map>
-#include <vector>
-
 namespace {
 
-// A bumpy surface seen from above (the viewpoint 0.6 m over it): a jittered grid, 1.2 mm
-// spacing, 2 cm bumps of 10 cm wavelength, 1 mm depth noise.
-const std::vector<Eigen::Vector3f>& surface(std::size_t n) {
-  static std::map<std::size_t, std::vector<Eigen::Vector3f>> cache;
-  auto& cloud = cache[n];
-  if (!cloud.empty()) return cloud;
-  const double spacing = 0.0012;
-  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
-  trigrasp::Rng rng(n);
-  cloud.reserve(n);
-  for (std::size_t i = 0; i < side && cloud.size() < n; ++i) {
-    for (std::size_t j = 0; j < side && cloud.size() < n; ++j) {
-      const double x = (static_cast<double>(i) + rng.uniform(-0.3, 0.3)) * spacing;
-      const double y = (static_cast<double>(j) + rng.uniform(-0.3, 0.3)) * spacing;
-      const double z = 0.02 * std::sin(x * 62.8) * std::cos(y * 62.8) + rng.normal(0.0, 0.001);
-      cloud.emplace_back(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z));
-    }
-  }
-  return cloud;
-}
+using trigrasp::bench::bumpy_surface;
 
 void normals_all_points(benchmark::State& state) {
-  const auto& cloud = surface(static_cast<std::size_t>(state.range(0)));
+  const auto& cloud = bumpy_surface(static_cast<std::size_t>(state.range(0)));
   const trigrasp::KdTree tree(cloud);
   trigrasp::NormalOptions o;
   o.radius = 0.01;
-  o.viewpoint = Eigen::Vector3d(0.5, 0.5, 0.6);
+  o.viewpoint = trigrasp::bench::bumpy_surface_viewpoint();
   o.threads = static_cast<unsigned>(state.range(1));
   std::size_t neighbours = 0;
   for (auto _ : state) {
@@ -56,7 +35,7 @@ void normals_all_points(benchmark::State& state) {
 }
 
 void kdtree_build(benchmark::State& state) {
-  const auto& cloud = surface(static_cast<std::size_t>(state.range(0)));
+  const auto& cloud = bumpy_surface(static_cast<std::size_t>(state.range(0)));
   for (auto _ : state) {
     const trigrasp::KdTree tree(cloud);
     benchmark::DoNotOptimize(&tree);
@@ -65,7 +44,7 @@ void kdtree_build(benchmark::State& state) {
 }
 
 void voxel_sampling(benchmark::State& state) {
-  const auto& cloud = surface(static_cast<std::size_t>(state.range(0)));
+  const auto& cloud = bumpy_surface(static_cast<std::size_t>(state.range(0)));
   std::size_t voxels = 0;
   for (auto _ : state) {
     const auto s = trigrasp::voxel_sample(cloud, 0.01);
@@ -78,7 +57,7 @@ void voxel_sampling(benchmark::State& state) {
 
 // What the planner does: normals only at the voxel representatives, from the full cloud.
 void normals_at_sampled_points(benchmark::State& state) {
-  const auto& cloud = surface(static_cast<std::size_t>(state.range(0)));
+  const auto& cloud = bumpy_surface(static_cast<std::size_t>(state.range(0)));
   const trigrasp::KdTree tree(cloud);
   const auto sample = trigrasp::voxel_sample(cloud, 0.01);
   trigrasp::NormalOptions o;

@@ -3,6 +3,8 @@
 // PCL is never a dependency of trigrasp, its tests or its CI.
 //
 //   ./build/benchmarks/trigrasp_bench_normals_vs_pcl --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include "bumpy_surface.hpp"
+
 #include <trigrasp/trigrasp.hpp>
 
 #include <benchmark/benchmark.h>
@@ -10,28 +12,17 @@
 #include <pcl/point_types.h>
 #include <pcl/search/kdtree.h>
 
-#include <cmath>
 #include <map>
 
 namespace {
 
-// The same bumpy single-view-density surface as bench_front_end (1.2 mm spacing).
+// The very points of bench_front_end, as a pcl::PointCloud.
 pcl::PointCloud<pcl::PointXYZ>::Ptr surface(std::size_t n) {
   static std::map<std::size_t, pcl::PointCloud<pcl::PointXYZ>::Ptr> cache;
   auto& c = cache[n];
   if (c) return c;
   c.reset(new pcl::PointCloud<pcl::PointXYZ>);
-  const double spacing = 0.0012;
-  const auto side = static_cast<std::size_t>(std::ceil(std::sqrt(static_cast<double>(n))));
-  trigrasp::Rng rng(n);
-  for (std::size_t i = 0; i < side && c->size() < n; ++i) {
-    for (std::size_t j = 0; j < side && c->size() < n; ++j) {
-      const double x = (static_cast<double>(i) + rng.uniform(-0.3, 0.3)) * spacing;
-      const double y = (static_cast<double>(j) + rng.uniform(-0.3, 0.3)) * spacing;
-      const double z = 0.02 * std::sin(x * 62.8) * std::cos(y * 62.8) + rng.normal(0.0, 0.001);
-      c->push_back(pcl::PointXYZ(static_cast<float>(x), static_cast<float>(y), static_cast<float>(z)));
-    }
-  }
+  for (const auto& p : trigrasp::bench::bumpy_surface(n)) c->push_back(pcl::PointXYZ(p.x(), p.y(), p.z()));
   return c;
 }
 
@@ -43,7 +34,8 @@ void pcl_normal_estimation(benchmark::State& state) {
     ne.setInputCloud(cloud);
     ne.setSearchMethod(pcl::search::KdTree<pcl::PointXYZ>::Ptr(new pcl::search::KdTree<pcl::PointXYZ>));
     ne.setRadiusSearch(0.01);
-    ne.setViewPoint(0.5F, 0.5F, 0.6F);
+    const Eigen::Vector3f eye = trigrasp::bench::bumpy_surface_viewpoint().cast<float>();
+    ne.setViewPoint(eye.x(), eye.y(), eye.z());
     pcl::PointCloud<pcl::Normal> normals;
     ne.compute(normals);
     benchmark::DoNotOptimize(normals.points.data());
@@ -55,7 +47,7 @@ void trigrasp_normals_on_pcl_cloud(benchmark::State& state) {
   const auto cloud = surface(static_cast<std::size_t>(state.range(0)));
   trigrasp::NormalOptions o;
   o.radius = 0.01;
-  o.viewpoint = Eigen::Vector3d(0.5, 0.5, 0.6);
+  o.viewpoint = trigrasp::bench::bumpy_surface_viewpoint();
   o.threads = static_cast<unsigned>(state.range(1));
   for (auto _ : state) {
     const auto normals = trigrasp::estimate_normals(*cloud, o);  // pcl::PointCloud read in place
