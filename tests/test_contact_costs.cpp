@@ -1,4 +1,6 @@
 // The costs against their formulas (paper eqs. 3 and 4) at chosen points, and the objective.
+#include "support/surfaces.hpp"
+
 #include <trigrasp/costs.hpp>
 
 #include <doctest/doctest.h>
@@ -10,14 +12,7 @@ using namespace trigrasp;
 
 namespace {
 constexpr double kPi = std::numbers::pi;
-Contact on_circle(double degrees, double r) {
-  const double a = degrees * kPi / 180.0;
-  const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
-  return {r * n, n};
-}
-Triplet circle(double a0, double a1, double a2, double r = 0.03) {
-  return {on_circle(a0, r), on_circle(a1, r), on_circle(a2, r)};
-}
+Triplet circle(double a0, double a1, double a2, double r = 0.03) { return test::circle_triplet(a0, a1, a2, r); }
 }  // namespace
 
 TEST_CASE("hand-size cost d(T), eq. 3, on both sides of a_max") {

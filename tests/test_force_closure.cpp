@@ -25,14 +25,8 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-/// A contact on the unit circle of radius r in the z = 0 plane at angle a (degrees), normal radial.
-Contact on_equator(double degrees, double r = 0.04) {
-  const double a = degrees * kPi / 180.0;
-  const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
-  return {r * n, n};
-}
-
-Triplet equator(double a0, double a1, double a2) { return {on_equator(a0), on_equator(a1), on_equator(a2)}; }
+/// Three contacts on the equator of a 4 cm sphere, at the given angles (degrees).
+Triplet equator(double a0, double a1, double a2) { return circle_triplet(a0, a1, a2, 0.04); }
 
 /// Applies a rigid motion to a triplet.
 Triplet moved(const Triplet& t, const Eigen::Isometry3d& m) {

@@ -23,6 +23,19 @@ inline Eigen::Vector3d random_unit(Rng& rng) {
   }
 }
 
+/// The contact at `degrees` on the circle of `radius` metres about the origin in z = 0, with
+/// its radial (outward) normal: a sphere's equator, or a cylinder's cross-section.
+inline Contact circle_contact(double degrees, double radius) {
+  const double a = degrees * std::numbers::pi / 180.0;
+  const Eigen::Vector3d n(std::cos(a), std::sin(a), 0.0);
+  return {radius * n, n};
+}
+
+/// Three such contacts.
+inline Triplet circle_triplet(double a0, double a1, double a2, double radius) {
+  return {circle_contact(a0, radius), circle_contact(a1, radius), circle_contact(a2, radius)};
+}
+
 inline Contact sphere_contact(Rng& rng, double radius) {
   const Eigen::Vector3d n = random_unit(rng);
   return {radius * n, n};
