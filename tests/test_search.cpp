@@ -161,7 +161,7 @@ TEST_CASE("the swarm reaches the exhaustive optimum for most seeds on small clou
   CHECK(reached >= 8);
 }
 
-TEST_CASE("same seed, same answer; the four shapes give the same triplets on 1 or 4 threads") {
+TEST_CASE("same seed gives the same answer and the four shapes give the same triplets on 1 or 4 threads") {
   const ContactSet contacts = view_contacts(box());
   const auto obj = objective(1);
   const auto a = Dpso{}.run(contacts, obj, options(42));
