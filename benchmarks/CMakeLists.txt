@@ -27,3 +27,10 @@ if(TRIGRASP_BENCHMARK_AGAINST_PCL)
   target_link_libraries(trigrasp_bench_normals_vs_pcl PRIVATE trigrasp::trigrasp benchmark::benchmark
     ${TRIGRASP_PCL_LIBRARIES})
 endif()
+
+# Paper sec. V-A on the shared views and milk.pcd: a plain executable that prints tables.
+if(TARGET trigrasp::io)
+  add_executable(trigrasp_bench_search_paper bench_search_paper.cpp)
+  target_link_libraries(trigrasp_bench_search_paper PRIVATE trigrasp::io trigrasp_project_options)
+  target_compile_definitions(trigrasp_bench_search_paper PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
+endif()

@@ -93,6 +93,16 @@ struct SpacingLimits {
     }
     return closest < closest_pair_below;
   }
+  /// How far (metres, summed over the rules) a triplet is outside the limits; 0 when admitted.
+  double violation(const Triplet& t) const {
+    double v = 0.0, closest = std::numeric_limits<double>::infinity();
+    for (const auto& [i, j] : kTripletPairs) {
+      const double d = (t[i].position - t[j].position).norm();
+      v += std::max(0.0, d - max_pair) + std::max(0.0, min_pair - d);
+      closest = std::min(closest, d);
+    }
+    return v + (closest < closest_pair_below ? 0.0 : closest - closest_pair_below + 1e-6);
+  }
   void validate() const {
     detail::require_non_negative("SpacingLimits", "min_pair", min_pair);
     detail::require_positive("SpacingLimits", "max_pair", max_pair);
@@ -175,6 +185,17 @@ struct GraspObjective {
     e.shape_cost = shape_cost(t, mu, desired_shape);
     e.cost = e.size_cost + weight * e.shape_cost;
     return e;
+  }
+
+  /// How infeasible a triplet is, for searches that rank infeasible triplets (0 when feasible,
+  /// +inf on invalid input). Inside the spacing limits: the friction angle it lacks, in radians
+  /// (alpha* - atan(mu), to about 0.001 rad, pi/2 when no cone would do). Outside them: pi/2 plus
+  /// the spacing violation in centimetres, so that any triplet the hand can span ranks first.
+  double violation(const Triplet& t) const {
+    if (!detail::triplet_input_ok(t, mu)) return std::numeric_limits<double>::infinity();
+    const double spacing_violation = spacing.violation(t);
+    if (spacing_violation > 0.0) return std::numbers::pi / 2.0 + 100.0 * spacing_violation;
+    return std::max(0.0, -force_closure_margin(t, mu, 1e-3));
   }
 };
 

@@ -46,6 +46,10 @@ struct DpsoParameters {
   std::size_t restart_iterations = 30;      ///< re-scatter the swarm (keeping g*) after this many without improvement
   double collapse_radius = 1e-3;            ///< metres: restart when every particle is this close to g*
   std::size_t polish_neighbours = 24;       ///< local search around each new g* (0: off)
+  bool guide_infeasible = true;             ///< rank infeasible particles by the objective's violation()
+  bool forget_on_restart = true;            ///< a restarted swarm is not drawn back to the old g*
+  bool polish_personal_bests = true;        ///< also polish each particle's new personal best
+  bool run_until_deadline = false;          ///< at the iteration or stagnation limit, start a new epoch (keeping g*) until the deadline or target
 
   void validate() const {
     if (particles < 1) detail::throw_invalid("Dpso", "particles", particles, "must be at least 1");
@@ -64,6 +68,8 @@ struct DpsoParameters {
 
 struct Dpso {
   DpsoParameters parameters{};
+  /// Fitness of an infeasible triplet: this plus its violation (above any feasible cost).
+  static constexpr double kInfeasibleFitness = 1e10;
 
   template <class Objective>
   SearchResult run(const ContactSet& contacts, const Objective& objective, const SearchOptions& options) const {
@@ -88,19 +94,29 @@ struct Dpso {
     };
     // New particles start where the hand fits: a random contact and two random contacts within
     // the hand's reach of it (on a 500-point cloud only ~1% of uniform triplets are in spacing).
-    std::vector<PointIndex> reach;
+    // Rejection sampling: cheaper than a radius query when, as usual, most contacts are in reach.
+    const double reach2 = objective.spacing.max_pair * objective.spacing.max_pair;
     auto random_triplet = [&] {
       Idx t{static_cast<PointIndex>(rng.below(n)), 0, 0};
-      reach = contacts.tree().radius_search(contacts[t[0]].position, objective.spacing.max_pair);
-      if (reach.size() >= 3) {
-        t[1] = reach[rng.below(reach.size())];
-        t[2] = reach[rng.below(reach.size())];
-      } else {
-        t[1] = static_cast<PointIndex>(rng.below(n));
-        t[2] = static_cast<PointIndex>(rng.below(n));
+      for (int f = 1; f < 3; ++f) {
+        for (int attempt = 0; attempt < 32; ++attempt) {
+          t[f] = static_cast<PointIndex>(rng.below(n));
+          if ((contacts[t[f]].position - contacts[t[0]].position).squaredNorm() <= reach2) break;
+        }
       }
       make_distinct(t);
       return t;
+    };
+    // The swarm's fitness: the cost when feasible; otherwise a constant above every feasible
+    // cost plus how infeasible the triplet is (when the objective can say), so that infeasible
+    // particles are drawn toward feasibility rather than drifting on a flat plateau.
+    auto fitness = [&](const Idx& t) {
+      const double cost = state.evaluate(t);
+      if (std::isfinite(cost)) return cost;
+      if constexpr (requires { objective.violation(contacts.triplet(t)); }) {
+        if (parameters.guide_infeasible) return kInfeasibleFitness + objective.violation(contacts.triplet(t));
+      }
+      return cost;
     };
 
     struct Particle {
@@ -141,7 +157,7 @@ struct Dpso {
         global_at = t;
         global_cost = cost;
         have_global = true;
-        if (std::isfinite(cost)) polish(global_at, global_cost);
+        if (cost < kInfeasibleFitness) polish(global_at, global_cost);
         return true;
       }
       return false;
@@ -152,14 +168,34 @@ struct Dpso {
       q.v = Vec9::Zero();
       for (int d = 0; d < 9; ++d) q.v[d] = rng.uniform(-1.0, 1.0) * 0.1 * parameters.max_velocity;
       q.best_at = q.at;
-      q.best_cost = state.evaluate(q.at);
+      q.best_cost = fitness(q.at);
       offer_global(q.at, q.best_cost);
     };
 
     for (auto& q : swarm) scatter(q);
-    std::size_t iteration = 0, restarts = 0, since_improvement = 0;
+    // since_improvement: iterations without a better search best (stagnation stops or starts an
+    // epoch); since_swarm_improvement: without a better g* for this swarm (restarts it).
+    std::size_t iteration = 0, epoch_iteration = 0, restarts = 0, since_improvement = 0, since_swarm_improvement = 0;
     SearchStop stop = SearchStop::IterationLimit;
-    for (; iteration < parameters.max_iterations; ++iteration) {
+    auto restart = [&] {
+      ++restarts;
+      if (parameters.forget_on_restart) {  // a fresh swarm elsewhere; the search keeps its best
+        have_global = false;
+        global_cost = std::numeric_limits<double>::infinity();
+      }
+      for (auto& q : swarm) scatter(q);
+      since_swarm_improvement = 0;
+    };
+    for (;; ++iteration, ++epoch_iteration) {
+      if (epoch_iteration >= parameters.max_iterations || since_improvement >= parameters.stagnation_iterations) {
+        if (!parameters.run_until_deadline) {
+          stop = epoch_iteration >= parameters.max_iterations ? SearchStop::IterationLimit : SearchStop::Stagnation;
+          break;
+        }
+        epoch_iteration = 0;  // a new epoch: inertia schedule from the start, a fresh swarm
+        since_improvement = 0;
+        restart();
+      }
       if (state.target_reached()) {
         stop = SearchStop::TargetCost;
         break;
@@ -168,9 +204,10 @@ struct Dpso {
         stop = SearchStop::Deadline;
         break;
       }
-      const double progress = static_cast<double>(iteration) / static_cast<double>(parameters.max_iterations);
+      const double progress = static_cast<double>(epoch_iteration) / static_cast<double>(parameters.max_iterations);
       const double alpha = parameters.inertia_start + (parameters.inertia_end - parameters.inertia_start) * progress;
       const Vec9 g = position_of(global_at);
+      const double search_best_before = state.best_cost();
       bool improved_global = false;
       bool collapsed = true;
       for (auto& q : swarm) {
@@ -184,23 +221,25 @@ struct Dpso {
         for (int f = 0; f < 3; ++f) q.at[f] = contacts.nearest(moved.segment<3>(3 * f));
         make_distinct(q.at);
         q.p = position_of(q.at);
-        const double cost = state.evaluate(q.at);
+        double cost = fitness(q.at);
         if (cost < q.best_cost) {
+          if (parameters.polish_personal_bests && cost < kInfeasibleFitness) {
+            polish(q.at, cost);
+            q.p = position_of(q.at);
+          }
           q.best_cost = cost;
           q.best_at = q.at;
         }
         if (cost < global_cost) improved_global |= offer_global(q.at, cost);
         collapsed = collapsed && (q.p - g).cwiseAbs().maxCoeff() <= parameters.collapse_radius;
       }
-      since_improvement = improved_global ? 0 : since_improvement + 1;
-      if (since_improvement >= parameters.stagnation_iterations) {
-        stop = SearchStop::Stagnation;
-        ++iteration;
-        break;
-      }
-      if (collapsed || (since_improvement > 0 && since_improvement % parameters.restart_iterations == 0)) {
-        ++restarts;
-        for (auto& q : swarm) scatter(q);
+      const bool improved_search = state.best_cost() < search_best_before ||
+                                   (!std::isfinite(search_best_before) && improved_global);
+      since_improvement = improved_search ? 0 : since_improvement + 1;
+      since_swarm_improvement = improved_global ? 0 : since_swarm_improvement + 1;
+      if (since_improvement < parameters.stagnation_iterations &&
+          (collapsed || since_swarm_improvement >= parameters.restart_iterations)) {
+        restart();
       }
     }
     return state.finish(stop, iteration, restarts);
