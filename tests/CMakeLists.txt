@@ -11,8 +11,9 @@ add_executable(trigrasp_tests
   test_force_closure.cpp
   test_search.cpp
   test_io_pcd.cpp
+  test_hand.cpp
   test_version.cpp)
-target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io doctest::doctest
+target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")
@@ -41,6 +42,12 @@ add_test(NAME compile_fail.not_a_cloud
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target trigrasp_compile_fail_not_a_cloud)
 set_tests_properties(compile_fail.not_a_cloud PROPERTIES
   PASS_REGULAR_EXPRESSION "Specialise trigrasp::cloud_traits<YourCloud>")
+
+add_executable(trigrasp_compile_fail_not_a_hand EXCLUDE_FROM_ALL compile_fail/not_a_hand.cpp)
+target_link_libraries(trigrasp_compile_fail_not_a_hand PRIVATE trigrasp::ik)
+add_test(NAME compile_fail.not_a_hand
+  COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target trigrasp_compile_fail_not_a_hand)
+set_tests_properties(compile_fail.not_a_hand PROPERTIES PASS_REGULAR_EXPRESSION "this type is not a hand model")
 
 # Install into a temporary prefix, then build and run a small consumer with find_package.
 add_test(NAME package.install_and_consume

@@ -1,0 +1,191 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// What a hand is to the search and the hand IK (paper sec. IV): three fingers driven by N
+// actuated joints, each fingertip's pad centre and pushing direction in the palm frame with
+// their analytic Jacobians, joint limits, the fingertip radius, the hand-size and spacing limits
+// of the search, the grasp shapes it can realise, and a coarse collision model (capsules).
+//
+// Hands are types (no virtual calls): the compiled-in IcubHand<Side> and BarrettHand, a user's
+// own type, or the runtime UrdfHand. `HandModel` is the concept that the IK is templated on;
+// `require_hand_model<H>()` fails to compile with a message that lists what to provide.
+//
+// Frames and units: the palm frame is the hand's own (for the iCub, the arm's end-effector
+// frame, `r_hand_dh_frame` in the URDF); metres and radians throughout.
+#pragma once
+
+#include "../costs.hpp"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <array>
+#include <concepts>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace trigrasp {
+
+/// One fingertip in the palm frame: the pad centre, the unit direction the pad pushes along
+/// (z_i in the paper), and their derivatives with respect to the N actuated joints.
+template <int N>
+struct FingertipState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Vector3d push = Eigen::Vector3d::UnitZ();
+  Eigen::Matrix<double, 3, N> d_position = Eigen::Matrix<double, 3, N>::Zero();
+  Eigen::Matrix<double, 3, N> d_push = Eigen::Matrix<double, 3, N>::Zero();
+};
+
+template <int N>
+using HandState = std::array<FingertipState<N>, 3>;
+
+/// A segment with a radius (metres), palm frame: the coarse collision model of palm and phalanges.
+struct Capsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  const char* part = "";
+};
+
+template <class H>
+concept HandModel = requires(const H& hand, const Eigen::Matrix<double, H::kActuatedJoints, 1>& q) {
+  { H::kActuatedJoints } -> std::convertible_to<int>;
+  { hand.name() } -> std::convertible_to<std::string>;
+  { hand.finger_names() } -> std::convertible_to<std::array<const char*, 3>>;
+  { hand.lower_limits() } -> std::convertible_to<Eigen::Matrix<double, H::kActuatedJoints, 1>>;
+  { hand.upper_limits() } -> std::convertible_to<Eigen::Matrix<double, H::kActuatedJoints, 1>>;
+  { hand.fingertips(q) } -> std::convertible_to<HandState<H::kActuatedJoints>>;
+  { hand.fingertip_radius() } -> std::convertible_to<double>;
+  { hand.max_triangle_area() } -> std::convertible_to<double>;
+  { hand.spacing() } -> std::convertible_to<SpacingLimits>;
+  { hand.can_realise(int{}) } -> std::convertible_to<bool>;
+  { hand.capsules(q) } -> std::convertible_to<std::vector<Capsule>>;
+  { hand.kinematic_joints(q) } -> std::convertible_to<Eigen::VectorXd>;
+};
+
+template <class H>
+constexpr void require_hand_model() {
+  static_assert(HandModel<H>,
+                "trigrasp: this type is not a hand model. Provide: static constexpr int kActuatedJoints; "
+                "name(); finger_names() -> std::array<const char*, 3>; lower_limits() and upper_limits() -> "
+                "Eigen::Matrix<double, kActuatedJoints, 1> (radians); fingertips(q) -> HandState<kActuatedJoints> "
+                "(palm frame, with Jacobians); fingertip_radius(); max_triangle_area(); spacing() -> SpacingLimits; "
+                "can_realise(shape); capsules(q) -> std::vector<Capsule>; kinematic_joints(q) -> Eigen::VectorXd. "
+                "See trigrasp/hand/icub_hand.hpp for a complete example.");
+}
+
+/// The grasp objective of the search for a hand: its a_max and spacing, the given friction,
+/// weight and desired shape.
+template <class H>
+GraspObjective<> objective_for(const H& hand, double mu, int desired_shape, double weight = 1.0) {
+  GraspObjective<> o;
+  o.mu = mu;
+  o.weight = weight;
+  o.desired_shape = desired_shape;
+  o.size_cost.a_max = hand.max_triangle_area();
+  o.spacing = hand.spacing();
+  return o;
+}
+
+/// The shapes (0..3) a hand can realise, in order.
+template <class H>
+std::vector<int> realisable_shapes(const H& hand) {
+  std::vector<int> shapes;
+  for (int m = 0; m <= 3; ++m) {
+    if (hand.can_realise(m)) shapes.push_back(m);
+  }
+  return shapes;
+}
+
+// ---- a serial finger in standard Denavit-Hartenberg form, with linear joint coupling ----------
+
+/// One standard DH link: T = Rz(theta) Tz(d) Tx(a) Rx(alpha), theta = offset + coupling . q.
+struct DhLink {
+  double a = 0.0, d = 0.0, alpha = 0.0, offset = 0.0;
+};
+
+inline Eigen::Isometry3d dh_transform(const DhLink& l, double theta) {
+  const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(l.alpha), sa = std::sin(l.alpha);
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
+  t.translation() << l.a * ct, l.a * st, l.d;
+  return t;
+}
+
+/// A finger: base transform (palm to the first joint's frame), up to kMaxLinks DH links whose
+/// angles are offset + coupling row . q (q the hand's N actuated joints), and the pad in the last
+/// frame (its centre and its pushing axis).
+template <int N>
+struct DhFinger {
+  static constexpr int kMaxLinks = 6;
+  Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+  std::array<DhLink, kMaxLinks> links{};
+  int link_count = 0;
+  Eigen::Matrix<double, kMaxLinks, N> coupling = Eigen::Matrix<double, kMaxLinks, N>::Zero();
+  Eigen::Vector3d pad_in_last = Eigen::Vector3d::Zero();
+  Eigen::Vector3d push_in_last = Eigen::Vector3d::UnitZ();
+
+  void add_link(const DhLink& l, std::initializer_list<std::pair<int, double>> drive = {}) {
+    links[static_cast<std::size_t>(link_count)] = l;
+    for (const auto& [joint, ratio] : drive) coupling(link_count, joint) = ratio;
+    ++link_count;
+  }
+
+  Eigen::Matrix<double, kMaxLinks, 1> angles(const Eigen::Matrix<double, N, 1>& q) const {
+    Eigen::Matrix<double, kMaxLinks, 1> theta = coupling * q;
+    for (int k = 0; k < link_count; ++k) theta[k] += links[static_cast<std::size_t>(k)].offset;
+    return theta;
+  }
+
+  /// The frames' origins (for capsules): base, after each link, and the pad centre.
+  std::vector<Eigen::Vector3d> joint_origins(const Eigen::Matrix<double, N, 1>& q) const {
+    const auto theta = angles(q);
+    std::vector<Eigen::Vector3d> out;
+    Eigen::Isometry3d t = base;
+    out.push_back(t.translation());
+    for (int k = 0; k < link_count; ++k) {
+      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
+      out.push_back(t.translation());
+    }
+    out.push_back(t * pad_in_last);
+    return out;
+  }
+
+  /// Pad centre and pushing direction with their Jacobians: joint k turns about the z axis of
+  /// frame k-1, so dp/dtheta_k = z x (p - o) and dz/dtheta_k = z x push; then chain through the coupling.
+  FingertipState<N> state(const Eigen::Matrix<double, N, 1>& q) const {
+    const auto theta = angles(q);
+    std::array<Eigen::Vector3d, kMaxLinks> axis, origin;
+    Eigen::Isometry3d t = base;
+    for (int k = 0; k < link_count; ++k) {
+      axis[static_cast<std::size_t>(k)] = t.linear().col(2);
+      origin[static_cast<std::size_t>(k)] = t.translation();
+      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
+    }
+    FingertipState<N> s;
+    s.position = t * pad_in_last;
+    s.push = (t.linear() * push_in_last).normalized();
+    Eigen::Matrix<double, 3, kMaxLinks> dp = Eigen::Matrix<double, 3, kMaxLinks>::Zero(), dz = dp;
+    for (int k = 0; k < link_count; ++k) {
+      const auto& z = axis[static_cast<std::size_t>(k)];
+      dp.col(k) = z.cross(s.position - origin[static_cast<std::size_t>(k)]);
+      dz.col(k) = z.cross(s.push);
+    }
+    s.d_position = dp * coupling;
+    s.d_push = dz * coupling;
+    return s;
+  }
+};
+
+/// Capsules along a finger's links (consecutive distinct joint origins).
+template <int N>
+void append_finger_capsules(const DhFinger<N>& finger, const Eigen::Matrix<double, N, 1>& q, double radius,
+                            const char* part, std::vector<Capsule>& out) {
+  const auto o = finger.joint_origins(q);
+  for (std::size_t k = 1; k < o.size(); ++k) {
+    if ((o[k] - o[k - 1]).norm() > 1e-4) out.push_back(Capsule{o[k - 1], o[k], radius, part});
+  }
+}
+
+}  // namespace trigrasp

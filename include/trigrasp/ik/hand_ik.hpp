@@ -1,0 +1,580 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Hand inverse kinematics (paper sec. IV): given three contacts (positions and outward unit
+// normals, in any frame: the object frame, usually the robot's root frame) and the object's
+// ellipsoid in the same frame, find the palm pose and the actuated finger joints so that
+//   - each fingertip pad centre lies within `position_tolerance` of its target, the contact moved
+//     out by the fingertip radius along the normal (the pad touches the surface; its centre does
+//     not sink into it),
+//   - the palm centre lies outside the ellipsoid,
+//   - the joints respect their limits,
+// minimising sum_i (1 + z_i . n_i) in [0, 6]: each pad pushes along -n_i (0 is ideal).
+// Solved with NLopt's SLSQP from analytic gradients (checked against finite differences in the
+// tests), for every assignment of contacts to fingers and several starts; the best success wins
+// by a fixed order (lowest cost, then assignment and start order), so the answer does not depend
+// on timing. The palm pose is x = [p, w, q]: position p, orientation R = R0 Exp(w) about a start
+// orientation R0 (fitted to the contacts), actuated joints q.
+// Link trigrasp::ik (NLopt).
+#pragma once
+
+#include "../contact.hpp"
+#include "../detail/check.hpp"
+#include "../hand/hand_model.hpp"
+#include "../random.hpp"
+
+#include <nlopt.h>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace trigrasp {
+
+/// {x : (x - centre)^T inverse_shape (x - centre) <= 1}, metres, in the contacts' frame.
+struct Ellipsoid {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d inverse_shape = Eigen::Matrix3d::Identity();
+
+  /// From a centre and a covariance (m^2): semi-axes `scale` standard deviations along the
+  /// principal axes (sqrt(3) fits a uniform distribution on a box or ellipsoid). Throws on a
+  /// singular, non-symmetric or non-finite covariance.
+  static Ellipsoid from_covariance(const Eigen::Vector3d& centre, const Eigen::Matrix3d& covariance, double scale = std::sqrt(3.0)) {
+    if (!centre.allFinite()) detail::throw_invalid("Ellipsoid::from_covariance", "centre", "non-finite", "must be finite");
+    if (!covariance.allFinite() || (covariance - covariance.transpose()).cwiseAbs().maxCoeff() > 1e-12 * (1.0 + covariance.cwiseAbs().maxCoeff()))
+      detail::throw_invalid("Ellipsoid::from_covariance", "covariance", "non-finite or not symmetric", "must be a finite symmetric matrix");
+    detail::require_positive("Ellipsoid::from_covariance", "scale", scale);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(covariance);
+    const Eigen::Vector3d l = es.eigenvalues();
+    if (!(l.minCoeff() > 1e-10 * std::max(1e-12, l.maxCoeff())) || !(l.minCoeff() > 1e-14)) {
+      detail::throw_invalid("Ellipsoid::from_covariance", "covariance", l.minCoeff(),
+                            "is singular (the points are collinear or coplanar): give an ellipsoid with volume");
+    }
+    Ellipsoid e;
+    e.centre = centre;
+    e.inverse_shape = es.eigenvectors() * (l * scale * scale).cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+    return e;
+  }
+  /// A sphere of `radius` metres.
+  static Ellipsoid sphere(const Eigen::Vector3d& centre, double radius) {
+    detail::require_positive("Ellipsoid::sphere", "radius", radius);
+    Ellipsoid e;
+    e.centre = centre;
+    e.inverse_shape = Eigen::Matrix3d::Identity() / (radius * radius);
+    return e;
+  }
+  /// (x - c)^T A (x - c): below 1 inside.
+  double level(const Eigen::Vector3d& x) const { return (x - centre).dot(inverse_shape * (x - centre)); }
+};
+
+struct HandIkOptions {
+  double position_tolerance = 1e-3;  ///< metres: pad centre to target
+  int starts = 3;                    ///< passes over the assignments (>= 1): the first from mid-range joints, later ones from random joints, only while nothing succeeded
+  bool all_assignments = true;       ///< try the 6 assignments (false: contact i on finger i only)
+  double time_budget = 0.05;         ///< seconds for the whole triplet (> 0)
+  int max_evaluations = 400;         ///< per start (SLSQP iterations evaluate once each)
+  double xtol_rel = 1e-7;
+  double ftol_abs = 1e-9;
+  double palm_reach = 0.3;           ///< metres: the palm position is searched within this of the contacts' centroid
+  std::uint64_t seed = 1;            ///< starts after the first are drawn from this
+  bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
+
+  void validate() const {
+    const char* w = "HandIkOptions";
+    detail::require_positive(w, "position_tolerance", position_tolerance);
+    if (starts < 1) detail::throw_invalid(w, "starts", starts, "must be at least 1");
+    detail::require_positive(w, "time_budget", time_budget);
+    if (max_evaluations < 1) detail::throw_invalid(w, "max_evaluations", max_evaluations, "must be at least 1");
+    detail::require_positive(w, "xtol_rel", xtol_rel);
+    detail::require_non_negative(w, "ftol_abs", ftol_abs);
+    detail::require_positive(w, "palm_reach", palm_reach);
+  }
+};
+
+enum class HandIkStatus : std::uint8_t { Success, OutsideHandSpan, PositionNotReached, NotPushing, PalmInsideObject, Deadline };
+
+inline const char* to_string(HandIkStatus s) {
+  switch (s) {
+    case HandIkStatus::Success: return "success";
+    case HandIkStatus::OutsideHandSpan: return "the contacts are farther apart (or closer) than the hand's fingertips can be";
+    case HandIkStatus::PositionNotReached: return "a fingertip cannot reach its contact";
+    case HandIkStatus::NotPushing: return "a fingertip cannot push against its contact's normal";
+    case HandIkStatus::PalmInsideObject: return "the palm cannot stay outside the object";
+    case HandIkStatus::Deadline: return "the time budget ran out before any start finished";
+  }
+  return "unknown";
+}
+
+template <int N>
+struct HandIkSolution {
+  HandIkStatus status = HandIkStatus::Deadline;
+  std::string reason;                        ///< empty on success
+  Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();  ///< palm frame in the contacts' frame
+  Eigen::Matrix<double, N, 1> joints = Eigen::Matrix<double, N, 1>::Zero();  ///< actuated, radians
+  Eigen::VectorXd kinematic_joints;          ///< after coupling, radians
+  std::array<int, 3> contact_of_finger{0, 1, 2};  ///< finger f touches contact contact_of_finger[f]
+  std::array<Eigen::Vector3d, 3> pad_positions{};  ///< per finger, contacts' frame
+  std::array<double, 3> position_error{};    ///< per finger, metres, pad centre to target
+  std::array<double, 3> force_normal_angle{};  ///< per finger, radians between z_i and n_i (pi is ideal)
+  double cost = std::numeric_limits<double>::infinity();  ///< sum_i (1 + z_i . n_i)
+  double palm_level = 0.0;                   ///< the palm centre's ellipsoid level (> 1 outside)
+  int solver_status = 0;                     ///< the NLopt result of the winning start
+  int evaluations = 0;                       ///< objective evaluations over all starts
+  int starts_run = 0;
+  double seconds = 0.0;
+
+  bool success() const { return status == HandIkStatus::Success; }
+};
+
+namespace detail {
+
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d s;
+  s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return s;
+}
+inline Eigen::Matrix3d so3_exp(const Eigen::Vector3d& w) {
+  const double t = w.norm();
+  if (t < 1e-12) return Eigen::Matrix3d::Identity() + skew(w);
+  return Eigen::AngleAxisd(t, w / t).toRotationMatrix();
+}
+/// Right Jacobian of SO(3): Exp(w + dw) = Exp(w) Exp(Jr(w) dw) to first order.
+inline Eigen::Matrix3d so3_right_jacobian(const Eigen::Vector3d& w) {
+  const double t2 = w.squaredNorm();
+  const Eigen::Matrix3d k = skew(w);
+  if (t2 < 1e-10) return Eigen::Matrix3d::Identity() - 0.5 * k + k * k / 6.0;
+  const double t = std::sqrt(t2);
+  return Eigen::Matrix3d::Identity() - (1.0 - std::cos(t)) / t2 * k + (t - std::sin(t)) / (t2 * t) * k * k;
+}
+
+/// Rigid fit (Kabsch): R, p minimising sum |R a_i + p - b_i|^2.
+inline Eigen::Isometry3d rigid_fit(const std::array<Eigen::Vector3d, 3>& a, const std::array<Eigen::Vector3d, 3>& b) {
+  const Eigen::Vector3d ca = (a[0] + a[1] + a[2]) / 3.0, cb = (b[0] + b[1] + b[2]) / 3.0;
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 3; ++i) h += (a[static_cast<std::size_t>(i)] - ca) * (b[static_cast<std::size_t>(i)] - cb).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = svd.matrixV() * d * svd.matrixU().transpose();
+  t.translation() = cb - t.linear() * ca;
+  return t;
+}
+
+/// One IK problem (one assignment, one start orientation R0): objective and constraints with
+/// analytic gradients, laid out for NLopt (x = [p, w, q]; gradients row-major, m x n).
+template <class H>
+struct HandIkProblem {
+  static constexpr int N = H::kActuatedJoints;
+  static constexpr int kVariables = 6 + N;
+  static constexpr int kConstraints = 4;  // three pad distances, the palm
+
+  using Joints = Eigen::Matrix<double, N, 1>;
+
+  const H* hand = nullptr;
+  std::array<Eigen::Vector3d, 3> target{};  ///< per finger: contact + radius * normal
+  std::array<Eigen::Vector3d, 3> normal{};  ///< per finger: outward unit normal
+  Ellipsoid object;
+  Eigen::Vector3d palm_centre = Eigen::Vector3d::Zero();  ///< palm frame
+  Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
+  double tolerance = 1e-3;
+  int evaluations = 0;
+
+  struct Pose {
+    Eigen::Vector3d p, w;
+    Joints q;
+    Eigen::Matrix3d rotation, jr;
+  };
+  // Fingertips depend on q only; SLSQP asks for the objective and the constraints at the same x.
+  mutable Joints cached_q = Joints::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable HandState<N> cached_tips{};
+  const HandState<N>& tips_at(const Joints& q) const {
+    if (!(q.array() == cached_q.array()).all()) {
+      cached_tips = hand->fingertips(q);
+      cached_q = q;
+    }
+    return cached_tips;
+  }
+
+  Pose pose(const double* x) const {
+    Pose s;
+    s.p = Eigen::Vector3d(x[0], x[1], x[2]);
+    s.w = Eigen::Vector3d(x[3], x[4], x[5]);
+    for (int j = 0; j < N; ++j) s.q[j] = x[6 + j];
+    s.rotation = r0 * so3_exp(s.w);
+    s.jr = so3_right_jacobian(s.w);
+    return s;
+  }
+
+  double objective(const double* x, double* grad) {
+    ++evaluations;
+    const Pose s = pose(x);
+    const HandState<N>& tips = tips_at(s.q);
+    double f = 0.0;
+    if (grad) std::fill(grad, grad + kVariables, 0.0);
+    for (int i = 0; i < 3; ++i) {
+      const auto& tip = tips[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d& n = normal[static_cast<std::size_t>(i)];
+      f += 1.0 + n.dot(s.rotation * tip.push);
+      if (grad) {
+        const Eigen::RowVector3d dw = -n.transpose() * s.rotation * skew(tip.push) * s.jr;
+        const Eigen::Matrix<double, 1, N> dq = n.transpose() * s.rotation * tip.d_push;
+        for (int k = 0; k < 3; ++k) grad[3 + k] += dw[k];
+        for (int j = 0; j < N; ++j) grad[6 + j] += dq[j];
+      }
+    }
+    return f;
+  }
+
+  void constraints(double* result, const double* x, double* grad) const {
+    const Pose s = pose(x);
+    const HandState<N>& tips = tips_at(s.q);
+    if (grad) std::fill(grad, grad + kConstraints * kVariables, 0.0);
+    const double inv_tol2 = 1.0 / (tolerance * tolerance);
+    for (int i = 0; i < 3; ++i) {
+      const auto& tip = tips[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d e = s.p + s.rotation * tip.position - target[static_cast<std::size_t>(i)];
+      result[i] = e.squaredNorm() * inv_tol2 - 1.0;
+      if (grad) {
+        double* g = grad + i * kVariables;
+        const Eigen::RowVector3d de = 2.0 * inv_tol2 * e.transpose();
+        for (int k = 0; k < 3; ++k) g[k] = de[k];
+        const Eigen::RowVector3d dw = -de * s.rotation * skew(tip.position) * s.jr;
+        const Eigen::Matrix<double, 1, N> dq = de * s.rotation * tip.d_position;
+        for (int k = 0; k < 3; ++k) g[3 + k] = dw[k];
+        for (int j = 0; j < N; ++j) g[6 + j] = dq[j];
+      }
+    }
+    // Palm centre outside the ellipsoid: 1 - level(c) <= 0.
+    const Eigen::Vector3d c = s.p + s.rotation * palm_centre;
+    const Eigen::Vector3d ac = object.inverse_shape * (c - object.centre);
+    result[3] = 1.0 - (c - object.centre).dot(ac);
+    if (grad) {
+      double* g = grad + 3 * kVariables;
+      const Eigen::RowVector3d dc = -2.0 * ac.transpose();
+      for (int k = 0; k < 3; ++k) g[k] = dc[k];
+      const Eigen::RowVector3d dw = -dc * s.rotation * skew(palm_centre) * s.jr;
+      for (int k = 0; k < 3; ++k) g[3 + k] = dw[k];
+    }
+  }
+
+  /// The pads on their targets as 9 equalities, in units of the tolerance (pad - target) / tol.
+  void pad_equalities(double* result, const double* x, double* grad) const {
+    const Pose s = pose(x);
+    const HandState<N>& tips = tips_at(s.q);
+    if (grad) std::fill(grad, grad + 9 * kVariables, 0.0);
+    const double inv_tol = 1.0 / tolerance;
+    for (int i = 0; i < 3; ++i) {
+      const auto& tip = tips[static_cast<std::size_t>(i)];
+      const Eigen::Vector3d e = (s.p + s.rotation * tip.position - target[static_cast<std::size_t>(i)]) * inv_tol;
+      for (int k = 0; k < 3; ++k) result[3 * i + k] = e[k];
+      if (grad) {
+        const Eigen::Matrix3d dw = -inv_tol * s.rotation * skew(tip.position) * s.jr;
+        const Eigen::Matrix<double, 3, N> dq = inv_tol * s.rotation * tip.d_position;
+        for (int k = 0; k < 3; ++k) {
+          double* g = grad + (3 * i + k) * kVariables;
+          g[k] = inv_tol;
+          for (int c = 0; c < 3; ++c) g[3 + c] = dw(k, c);
+          for (int j = 0; j < N; ++j) g[6 + j] = dq(k, j);
+        }
+      }
+    }
+  }
+  /// The palm centre outside the ellipsoid: 1 - level(c) <= 0.
+  void palm_outside(double* result, const double* x, double* grad) const {
+    double all[kConstraints];
+    double all_grad[kConstraints * kVariables];
+    constraints(all, x, grad ? all_grad : nullptr);
+    result[0] = all[3];
+    if (grad) std::copy(all_grad + 3 * kVariables, all_grad + 4 * kVariables, grad);
+  }
+  static void nlopt_pad_equalities(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
+    static_cast<const HandIkProblem*>(self)->pad_equalities(result, x, grad);
+  }
+  static double nlopt_palm_outside(unsigned, const double* x, double* grad, void* self) {
+    double r = 0.0;
+    static_cast<const HandIkProblem*>(self)->palm_outside(&r, x, grad);
+    return r;
+  }
+
+  static double nlopt_objective(unsigned, const double* x, double* grad, void* self) {
+    return static_cast<HandIkProblem*>(self)->objective(x, grad);
+  }
+  static void nlopt_constraints(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
+    static_cast<const HandIkProblem*>(self)->constraints(result, x, grad);
+  }
+};
+
+/// Owns an nlopt_opt.
+class NloptHandle {
+ public:
+  NloptHandle(nlopt_algorithm a, unsigned n) : opt_(nlopt_create(a, n)) {
+    if (!opt_) throw std::runtime_error("trigrasp: nlopt_create failed");
+  }
+  ~NloptHandle() { nlopt_destroy(opt_); }
+  NloptHandle(const NloptHandle&) = delete;
+  NloptHandle& operator=(const NloptHandle&) = delete;
+  nlopt_opt get() const { return opt_; }
+
+ private:
+  nlopt_opt opt_;
+};
+
+/// The palm's centre in the palm frame: the middle of the hand's first ("palm") capsule.
+template <class H>
+Eigen::Vector3d palm_centre_of(const H& hand) {
+  const auto q = (0.5 * (hand.lower_limits() + hand.upper_limits())).eval();
+  for (const auto& c : hand.capsules(q)) {
+    if (std::string_view(c.part) == "palm") return 0.5 * (c.a + c.b);
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+inline void check_contact_input(const Triplet& contacts) {
+  for (int i = 0; i < 3; ++i) {
+    const auto& c = contacts[static_cast<std::size_t>(i)];
+    if (!c.position.allFinite()) throw_invalid("HandIk::solve", "contact position", i, "is not finite");
+    if (!c.normal.allFinite() || std::abs(c.normal.norm() - 1.0) > 1e-6)
+      throw_invalid("HandIk::solve", "contact normal", i, "must be a finite unit vector (outward)");
+  }
+}
+
+}  // namespace detail
+
+template <class H>
+class HandIk {
+ public:
+  static constexpr int N = H::kActuatedJoints;
+  using Solution = HandIkSolution<N>;
+  using Joints = Eigen::Matrix<double, N, 1>;
+
+  explicit HandIk(H hand = H{}, HandIkOptions options = {}) : hand_(std::move(hand)), options_(options) {
+    require_hand_model<H>();
+    options_.validate();
+    palm_centre_ = detail::palm_centre_of(hand_);
+    measure_pad_spans();
+  }
+
+  /// Per pair of fingers (thumb-index, thumb-middle, index-middle), the range of distances (m)
+  /// between their pad centres over the joint limits, sampled at construction.
+  const std::array<std::pair<double, double>, 3>& pad_spans() const { return spans_; }
+
+  const H& hand() const { return hand_; }
+  const HandIkOptions& options() const { return options_; }
+
+  /// Solves for one triplet (positions, outward unit normals; any frame) against the object's
+  /// ellipsoid in the same frame. Throws std::invalid_argument on non-finite or non-unit input;
+  /// a triplet the hand cannot take is a failed Solution with its reason.
+  Solution solve(const Triplet& contacts, const Ellipsoid& object) const {
+    detail::check_contact_input(contacts);
+    if (!object.centre.allFinite() || !object.inverse_shape.allFinite())
+      detail::throw_invalid("HandIk::solve", "object", "non-finite", "the ellipsoid must be finite");
+    const auto start_time = std::chrono::steady_clock::now();
+    const auto deadline = start_time + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                           std::chrono::duration<double>(options_.time_budget));
+    Rng rng(options_.seed);
+    const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
+    const Eigen::Vector3d centroid = (contacts[0].position + contacts[1].position + contacts[2].position) / 3.0;
+
+    std::vector<std::array<int, 3>> assignments;
+    std::array<int, 3> perm{0, 1, 2};
+    do {
+      assignments.push_back(perm);
+    } while (options_.all_assignments && std::next_permutation(perm.begin(), perm.end()));
+
+    Solution best;
+    int evaluations = 0, starts_run = 0, pruned = 0;
+    std::vector<std::array<int, 3>> admitted;
+    for (const auto& assignment : assignments) {
+      if (within_spans(contacts, assignment)) admitted.push_back(assignment);
+      else ++pruned;
+    }
+    // Passes: every admitted assignment from the mid-range start, then, only while nothing has
+    // succeeded, from random starts.
+    for (int start = 0; start < options_.starts && !(start > 0 && best.success()); ++start) {
+      for (const auto& assignment : admitted) {
+        if (std::chrono::steady_clock::now() >= deadline) break;
+        // Start joints: mid-range first, then random within the limits.
+        Joints q0 = 0.5 * (lo + hi);
+        if (start > 0) {
+          for (int j = 0; j < N; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
+        }
+        detail::HandIkProblem<H> problem;
+        problem.hand = &hand_;
+        problem.object = object;
+        problem.palm_centre = palm_centre_;
+        problem.tolerance = options_.position_tolerance;
+        const HandState<N> tips0 = hand_.fingertips(q0);
+        std::array<Eigen::Vector3d, 3> tip_positions, targets;
+        for (int f = 0; f < 3; ++f) {
+          const auto& c = contacts[static_cast<std::size_t>(assignment[static_cast<std::size_t>(f)])];
+          problem.normal[static_cast<std::size_t>(f)] = c.normal;
+          problem.target[static_cast<std::size_t>(f)] = c.position + hand_.fingertip_radius() * c.normal;
+          tip_positions[static_cast<std::size_t>(f)] = tips0[static_cast<std::size_t>(f)].position;
+          targets[static_cast<std::size_t>(f)] = problem.target[static_cast<std::size_t>(f)];
+        }
+        const Eigen::Isometry3d fit = detail::rigid_fit(tip_positions, targets);
+        problem.r0 = fit.linear();
+
+        constexpr int nv = detail::HandIkProblem<H>::kVariables;
+        std::array<double, nv> x{}, xl{}, xu{};
+        for (int k = 0; k < 3; ++k) {
+          x[static_cast<std::size_t>(k)] = fit.translation()[k];
+          xl[static_cast<std::size_t>(k)] = centroid[k] - options_.palm_reach;
+          xu[static_cast<std::size_t>(k)] = centroid[k] + options_.palm_reach;
+          x[static_cast<std::size_t>(k)] = std::clamp(x[static_cast<std::size_t>(k)], xl[static_cast<std::size_t>(k)], xu[static_cast<std::size_t>(k)]);
+          xl[3 + static_cast<std::size_t>(k)] = -std::numbers::pi;
+          xu[3 + static_cast<std::size_t>(k)] = std::numbers::pi;
+        }
+        for (int j = 0; j < N; ++j) {
+          x[6 + static_cast<std::size_t>(j)] = q0[j];
+          xl[6 + static_cast<std::size_t>(j)] = lo[j];
+          xu[6 + static_cast<std::size_t>(j)] = hi[j];
+        }
+        detail::NloptHandle opt(NLOPT_LD_SLSQP, nv);
+        nlopt_set_lower_bounds(opt.get(), xl.data());
+        nlopt_set_upper_bounds(opt.get(), xu.data());
+        nlopt_set_min_objective(opt.get(), &detail::HandIkProblem<H>::nlopt_objective, &problem);
+        if (options_.pads_as_equalities) {
+          const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
+          nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandIkProblem<H>::nlopt_pad_equalities, &problem, tol.data());
+          nlopt_add_inequality_constraint(opt.get(), &detail::HandIkProblem<H>::nlopt_palm_outside, &problem, 1e-6);
+        } else {
+          const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
+          nlopt_add_inequality_mconstraint(opt.get(), 4, &detail::HandIkProblem<H>::nlopt_constraints, &problem, tol.data());
+        }
+        nlopt_set_xtol_rel(opt.get(), options_.xtol_rel);
+        nlopt_set_ftol_abs(opt.get(), options_.ftol_abs);
+        nlopt_set_maxeval(opt.get(), options_.max_evaluations);
+        const double remaining = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+        nlopt_set_maxtime(opt.get(), std::max(1e-4, remaining));
+        double f = 0.0;
+        const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
+        evaluations += problem.evaluations;
+        ++starts_run;
+        Solution s = judge(problem, x.data(), assignment);
+        s.solver_status = static_cast<int>(r);
+        if (better(s, best)) best = s;
+      }
+    }
+    best.evaluations = evaluations;
+    best.starts_run = starts_run;
+    best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    if (starts_run == 0) {
+      best.status = pruned == static_cast<int>(assignments.size()) ? HandIkStatus::OutsideHandSpan : HandIkStatus::Deadline;
+      best.reason = to_string(best.status);
+      if (best.status == HandIkStatus::OutsideHandSpan) {
+        std::array<double, 3> d{};
+        for (std::size_t k = 0; k < 3; ++k) {
+          const auto [i, j] = kTripletPairs[k];
+          d[k] = (contacts[i].position - contacts[j].position).norm();
+        }
+        best.reason += " (contact distances " + std::to_string(d[0] * 1e3) + ", " + std::to_string(d[1] * 1e3) + ", " +
+                       std::to_string(d[2] * 1e3) + " mm; largest pad distance of the hand " +
+                       std::to_string(std::max({spans_[0].second, spans_[1].second, spans_[2].second}) * 1e3) + " mm)";
+      }
+    }
+    return best;
+  }
+
+ private:
+  /// Evaluates a solver's end point independently of the solver's own verdict.
+  Solution judge(detail::HandIkProblem<H>& problem, const double* x, const std::array<int, 3>& assignment) const {
+    const auto pose = problem.pose(x);
+    Solution s;
+    s.joints = pose.q.cwiseMax(hand_.lower_limits()).cwiseMin(hand_.upper_limits());
+    s.palm.linear() = pose.rotation;
+    s.palm.translation() = pose.p;
+    s.kinematic_joints = hand_.kinematic_joints(s.joints);
+    s.contact_of_finger = assignment;
+    const HandState<N> tips = hand_.fingertips(s.joints);
+    double cost = 0.0, worst_error = 0.0, worst_push = -1.0;
+    for (int f = 0; f < 3; ++f) {
+      const auto fi = static_cast<std::size_t>(f);
+      s.pad_positions[fi] = s.palm * tips[fi].position;
+      s.position_error[fi] = (s.pad_positions[fi] - problem.target[fi]).norm();
+      const double c = std::clamp((pose.rotation * tips[fi].push).dot(problem.normal[fi]), -1.0, 1.0);
+      s.force_normal_angle[fi] = std::acos(c);
+      cost += 1.0 + c;
+      worst_error = std::max(worst_error, s.position_error[fi]);
+      worst_push = std::max(worst_push, c);
+    }
+    s.cost = cost;
+    s.palm_level = problem.object.level(s.palm * problem.palm_centre);
+    const double slack = 1e-3;  // relative: the solver's constraint tolerance
+    if (worst_error > options_.position_tolerance * (1.0 + slack)) {
+      s.status = HandIkStatus::PositionNotReached;
+      s.reason = std::string(to_string(s.status)) + " (worst pad error " + std::to_string(worst_error * 1e3) + " mm, tolerance " +
+                 std::to_string(options_.position_tolerance * 1e3) + " mm)";
+    } else if (s.palm_level < 1.0 - slack) {
+      s.status = HandIkStatus::PalmInsideObject;
+      s.reason = to_string(s.status);
+    } else if (worst_push >= 0.0) {
+      s.status = HandIkStatus::NotPushing;
+      s.reason = std::string(to_string(s.status)) + " (a pad at " + std::to_string(std::acos(worst_push)) + " rad from its normal)";
+    } else {
+      s.status = HandIkStatus::Success;
+      s.reason.clear();
+    }
+    return s;
+  }
+  /// Success first, then lower cost; among failures, the smaller worst position error.
+  static bool better(const Solution& a, const Solution& b) {
+    if (a.success() != b.success()) return a.success();
+    if (a.success()) return a.cost < b.cost;
+    if (b.status == HandIkStatus::Deadline) return true;
+    const double ea = *std::max_element(a.position_error.begin(), a.position_error.end());
+    const double eb = *std::max_element(b.position_error.begin(), b.position_error.end());
+    return ea < eb;
+  }
+
+  void measure_pad_spans() {
+    Rng rng(12345);
+    const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
+    for (auto& s : spans_) s = {std::numeric_limits<double>::infinity(), 0.0};
+    for (int k = 0; k < 4096; ++k) {
+      Joints q;
+      for (int j = 0; j < N; ++j) {
+        const double u = k < 2 ? double(k) : rng.uniform();  // both limit corners, then random
+        q[j] = lo[j] + u * (hi[j] - lo[j]);
+      }
+      const HandState<N> t = hand_.fingertips(q);
+      for (std::size_t p = 0; p < 3; ++p) {
+        const auto [i, j] = kTripletPairs[p];
+        const double d = (t[i].position - t[j].position).norm();
+        spans_[p].first = std::min(spans_[p].first, d);
+        spans_[p].second = std::max(spans_[p].second, d);
+      }
+    }
+  }
+  /// The distances between the targets (contacts moved out by the fingertip radius) fit the
+  /// sampled pad spans of the fingers they are assigned to, with a margin for unsampled extremes.
+  bool within_spans(const Triplet& contacts, const std::array<int, 3>& contact_of_finger) const {
+    for (std::size_t p = 0; p < 3; ++p) {
+      const auto [i, j] = kTripletPairs[p];  // fingers i, j
+      const auto& a = contacts[static_cast<std::size_t>(contact_of_finger[i])];
+      const auto& b = contacts[static_cast<std::size_t>(contact_of_finger[j])];
+      const double r = hand_.fingertip_radius();
+      const double d = ((a.position + r * a.normal) - (b.position + r * b.normal)).norm();
+      const double margin = 0.005 + 0.05 * spans_[p].second;
+      if (d > spans_[p].second + margin || d < spans_[p].first - margin) return false;
+    }
+    return true;
+  }
+
+  H hand_;
+  HandIkOptions options_;
+  Eigen::Vector3d palm_centre_;
+  std::array<std::pair<double, double>, 3> spans_{};
+};
+
+}  // namespace trigrasp

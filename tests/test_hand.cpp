@@ -1,0 +1,283 @@
+// Hand models and hand IK: every analytic Jacobian and IK gradient against central finite
+// differences; the iCub's fingertips against the published straight-finger positions; round
+// trips (contacts made by forward kinematics are solved); triplets wider than the hand; bad input.
+#include <trigrasp/hand/barrett_hand.hpp>
+#include <trigrasp/hand/icub_hand.hpp>
+#include <trigrasp/ik/hand_ik.hpp>
+
+#include <doctest/doctest.h>
+
+#include <numbers>
+
+using namespace trigrasp;
+
+#define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, BarrettHand
+
+namespace {
+
+template <class H>
+typename HandIk<H>::Joints random_joints(const H& hand, Rng& rng, double margin = 0.0) {
+  typename HandIk<H>::Joints q;
+  const auto lo = hand.lower_limits(), hi = hand.upper_limits();
+  for (int j = 0; j < H::kActuatedJoints; ++j) q[j] = lo[j] + (margin + (1 - 2 * margin) * rng.uniform()) * (hi[j] - lo[j]);
+  return q;
+}
+
+Eigen::Matrix3d random_rotation(Rng& rng) {
+  return Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
+}
+
+// A triplet that the hand takes by construction: pads of a random configuration at a random palm
+// pose, each normal against its pad's pushing direction, each contact one fingertip radius below
+// its pad. The object: a small sphere at the contacts' centroid (the palm must stay outside it).
+template <class H>
+struct MadeTriplet {
+  Triplet contacts;
+  Ellipsoid object;
+  bool palm_outside = true;
+};
+template <class H>
+MadeTriplet<H> triplet_from_fk(const H& hand, Rng& rng) {
+  const auto q = random_joints(hand, rng, 0.05);
+  Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();
+  palm.linear() = random_rotation(rng);
+  palm.translation() = Eigen::Vector3d(-0.3, 0.1, 0.05);
+  const auto tips = hand.fingertips(q);
+  MadeTriplet<H> m;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (std::size_t f = 0; f < 3; ++f) {
+    m.contacts[f].normal = -(palm.linear() * tips[f].push);
+    m.contacts[f].position = palm * tips[f].position - hand.fingertip_radius() * m.contacts[f].normal;
+    centroid += m.contacts[f].position / 3.0;
+  }
+  m.object = Ellipsoid::sphere(centroid, 0.01);
+  m.palm_outside = m.object.level(palm * detail::palm_centre_of(hand)) > 1.0;
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TRIGRASP_TEST_HANDS) {
+  static_assert(HandModel<H>);
+  const H hand;
+  Rng rng(7);
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto q = random_joints(hand, rng);
+    const auto tips = hand.fingertips(q);
+    for (int j = 0; j < H::kActuatedJoints; ++j) {
+      auto qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      const auto tp = hand.fingertips(qp), tm = hand.fingertips(qm);
+      for (std::size_t f = 0; f < 3; ++f) {
+        const Eigen::Vector3d dp = (tp[f].position - tm[f].position) / (2 * h);
+        const Eigen::Vector3d dz = (tp[f].push - tm[f].push) / (2 * h);
+        worst = std::max({worst, (dp - tips[f].d_position.col(j)).norm(), (dz - tips[f].d_push.col(j)).norm()});
+      }
+    }
+    for (const auto& t : tips) CHECK(t.push.norm() == doctest::Approx(1.0).epsilon(1e-12));
+  }
+  MESSAGE(hand.name() << ": worst Jacobian error " << worst);
+  CHECK(worst < 1e-8);
+}
+
+TEST_CASE("iCub straight fingers: the published fingertip positions (robot-kinematics.md), and left mirrors right") {
+  const IcubRightHand right;
+  const IcubLeftHand left;
+  IcubRightHand::Joints q = IcubRightHand::Joints::Zero();
+  q[0] = 10.0 * std::numbers::pi / 180.0;  // thumb opposition at its lower limit
+  const std::array<Eigen::Vector3d, 3> published{Eigen::Vector3d(0.017, -0.085, 0.019), Eigen::Vector3d(0.074, -0.060, -0.008),
+                                                 Eigen::Vector3d(0.087, -0.008, -0.012)};
+  const auto r = right.fingertips(q);
+  const auto l = left.fingertips(q);
+  for (std::size_t f = 0; f < 3; ++f) {
+    CAPTURE(f);
+    CHECK((r[f].position - published[f]).norm() < 1e-3);  // the table gives millimetres
+    const Eigen::Vector3d mirrored(r[f].position.x(), r[f].position.y(), -r[f].position.z());
+    CHECK((l[f].position - mirrored).norm() < 1e-3);
+  }
+  CHECK(right.can_realise(1));
+  CHECK(right.can_realise(2));
+  CHECK_FALSE(right.can_realise(3));
+  CHECK(BarrettHand{}.can_realise(3));
+}
+
+TEST_CASE("Barrett: fingers 1 and 2 mirror each other, and closing brings every pad toward the others") {
+  const BarrettHand hand;
+  for (double spread : {0.0, 0.5, 1.0}) {
+    BarrettHand::Joints open, closed;
+    open << spread, 0.3, 0.3, 0.3;
+    closed << spread, 1.2, 1.2, 1.2;
+    const auto a = hand.fingertips(open), b = hand.fingertips(closed);
+    // Mirror images about x = 0, up to the table's sub-millimetre joint offsets (d = -0.8 and
+    // 0.2 mm), which point opposite ways in the two fingers.
+    CHECK(std::abs(a[0].position.y() - a[1].position.y()) < 2e-3);
+    CHECK(std::abs(a[0].position.x() + a[1].position.x()) < 2e-3);
+    CHECK(std::abs(a[0].position.z() - a[1].position.z()) < 2e-3);
+    auto spread_of = [](const HandState<4>& s) {
+      return (s[0].position - s[2].position).norm() + (s[1].position - s[2].position).norm();
+    };
+    CHECK(spread_of(b) < spread_of(a));
+    // Each pad pushes toward the thumb's side (fingers 1, 2) or the fingers' side (thumb).
+    CHECK(b[0].push.dot(b[2].position - b[0].position) > 0.0);
+    CHECK(b[2].push.dot(b[0].position - b[2].position) > 0.0);
+  }
+}
+
+TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central finite differences", H, TRIGRASP_TEST_HANDS) {
+  const H hand;
+  Rng rng(11);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    detail::HandIkProblem<H> p;
+    p.hand = &hand;
+    p.object = Ellipsoid::from_covariance(Eigen::Vector3d(-0.3, 0.0, 0.0), Eigen::Vector3d(4e-4, 2e-4, 1e-4).asDiagonal());
+    p.palm_centre = detail::palm_centre_of(hand);
+    p.r0 = random_rotation(rng);
+    for (std::size_t f = 0; f < 3; ++f) {
+      p.target[f] = Eigen::Vector3d(-0.3 + 0.05 * rng.normal(), 0.05 * rng.normal(), 0.05 * rng.normal());
+      p.normal[f] = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    }
+    constexpr int n = detail::HandIkProblem<H>::kVariables;
+    std::array<double, n> x{};
+    for (int k = 0; k < 3; ++k) x[static_cast<std::size_t>(k)] = -0.3 + 0.1 * rng.normal();
+    for (int k = 3; k < 6; ++k) x[static_cast<std::size_t>(k)] = 1.0 * rng.normal();  // far from the identity: tests Jr
+    const auto q = random_joints(hand, rng);
+    for (int j = 0; j < H::kActuatedJoints; ++j) x[6 + static_cast<std::size_t>(j)] = q[j];
+
+    std::array<double, n> g{};
+    std::array<double, 4 * n> gc{};
+    std::array<double, 9 * n> ge{};
+    std::array<double, 4> c{};
+    std::array<double, 9> e{};
+    p.objective(x.data(), g.data());
+    p.constraints(c.data(), x.data(), gc.data());
+    p.pad_equalities(e.data(), x.data(), ge.data());
+    const double h = 1e-6;
+    for (int k = 0; k < n; ++k) {
+      auto xp = x, xm = x;
+      xp[static_cast<std::size_t>(k)] += h;
+      xm[static_cast<std::size_t>(k)] -= h;
+      const double fd = (p.objective(xp.data(), nullptr) - p.objective(xm.data(), nullptr)) / (2 * h);
+      worst = std::max(worst, std::abs(fd - g[static_cast<std::size_t>(k)]));
+      std::array<double, 4> cp{}, cm{};
+      p.constraints(cp.data(), xp.data(), nullptr);
+      p.constraints(cm.data(), xm.data(), nullptr);
+      for (int i = 0; i < 4; ++i) {
+        const double fdc = (cp[static_cast<std::size_t>(i)] - cm[static_cast<std::size_t>(i)]) / (2 * h);
+        const double an = gc[static_cast<std::size_t>(i * n + k)];
+        worst = std::max(worst, std::abs(fdc - an) / (1.0 + std::abs(an)));
+      }
+      std::array<double, 9> ep{}, em{};
+      p.pad_equalities(ep.data(), xp.data(), nullptr);
+      p.pad_equalities(em.data(), xm.data(), nullptr);
+      for (int i = 0; i < 9; ++i) {
+        const double fde = (ep[static_cast<std::size_t>(i)] - em[static_cast<std::size_t>(i)]) / (2 * h);
+        const double an = ge[static_cast<std::size_t>(i * n + k)];
+        worst = std::max(worst, std::abs(fde - an) / (1.0 + std::abs(an)));
+      }
+    }
+  }
+  MESSAGE(hand.name() << ": worst gradient error (relative) " << worst);
+  CHECK(worst < 1e-5);
+}
+
+TEST_CASE_TEMPLATE("hand IK round trip: contacts made by forward kinematics are solved, checked independently", H, TRIGRASP_TEST_HANDS) {
+  const H hand;
+  const HandIk<H> ik(hand);
+  Rng rng(2024);
+  int tried = 0, solved = 0;
+  double worst_error = 0.0;
+  while (tried < 100) {
+    const auto made = triplet_from_fk(hand, rng);
+    if (!made.palm_outside) continue;
+    ++tried;
+    const auto s = ik.solve(made.contacts, made.object);
+    if (!s.success()) continue;
+    ++solved;
+    // Independent check: forward kinematics of the returned joints at the returned palm pose.
+    const auto tips = hand.fingertips(s.joints);
+    for (std::size_t f = 0; f < 3; ++f) {
+      const auto& c = made.contacts[static_cast<std::size_t>(s.contact_of_finger[f])];
+      const Eigen::Vector3d pad = s.palm * tips[f].position;
+      const double error = (pad - (c.position + hand.fingertip_radius() * c.normal)).norm();
+      worst_error = std::max(worst_error, error);
+      CHECK(error < 1e-3);
+      CHECK((s.palm.linear() * tips[f].push).dot(c.normal) < 0.0);  // pushes into the surface
+    }
+    CHECK((s.joints.array() >= hand.lower_limits().array()).all());
+    CHECK((s.joints.array() <= hand.upper_limits().array()).all());
+    CHECK(made.object.level(s.palm * detail::palm_centre_of(hand)) >= 1.0 - 1e-3);
+    CHECK(std::abs(s.palm.linear().determinant() - 1.0) < 1e-9);
+  }
+  MESSAGE(hand.name() << ": solved " << solved << " of " << tried << ", worst pad error " << worst_error * 1e3 << " mm");
+  CHECK(solved >= 95);
+}
+
+TEST_CASE("hand IK: a triplet wider than the hand fails with a reason, never a false success") {
+  const HandIk<IcubRightHand> ik;
+  Triplet wide;
+  wide[0] = {Eigen::Vector3d(-0.3, -0.15, 0.0), Eigen::Vector3d(0, -1, 0)};
+  wide[1] = {Eigen::Vector3d(-0.3, 0.15, 0.0), Eigen::Vector3d(0, 1, 0)};
+  wide[2] = {Eigen::Vector3d(-0.3, 0.0, 0.15), Eigen::Vector3d(0, 0, 1)};
+  const auto s = ik.solve(wide, Ellipsoid::sphere(Eigen::Vector3d(-0.3, 0, 0.05), 0.1));
+  CHECK_FALSE(s.success());
+  CHECK(s.status == HandIkStatus::OutsideHandSpan);
+  CHECK(s.reason.find("farther apart") != std::string::npos);
+  MESSAGE(s.reason);
+  // Just beyond reach but not pruned: the solver runs and says so.
+  Triplet apart;
+  apart[0] = {Eigen::Vector3d(-0.3, -0.05, 0.0), Eigen::Vector3d(0, -1, 0)};
+  apart[1] = {Eigen::Vector3d(-0.3, 0.05, 0.0), Eigen::Vector3d(0, 1, 0)};
+  apart[2] = {Eigen::Vector3d(-0.3, 0.0, 0.07), Eigen::Vector3d(0, 0, 1)};
+  const auto t = ik.solve(apart, Ellipsoid::sphere(Eigen::Vector3d(-0.3, 0, 0.02), 0.04));
+  if (!t.success()) {
+    CHECK_FALSE(t.reason.empty());
+  } else {
+    for (double e : t.position_error) CHECK(e <= 1e-3 * 1.001);
+  }
+}
+
+TEST_CASE("hand IK: bad input is a clear error") {
+  const HandIk<IcubRightHand> ik;
+  Triplet t;
+  t[0] = {Eigen::Vector3d(-0.3, -0.02, 0.0), Eigen::Vector3d(0, -1, 0)};
+  t[1] = {Eigen::Vector3d(-0.3, 0.02, 0.0), Eigen::Vector3d(0, 1, 0)};
+  t[2] = {Eigen::Vector3d(-0.3, 0.0, 0.02), Eigen::Vector3d(0, 0, 1)};
+  const auto object = Ellipsoid::sphere(Eigen::Vector3d(-0.3, 0, 0), 0.02);
+  CHECK_NOTHROW((void)ik.solve(t, object));
+  auto bad = t;
+  bad[1].normal = Eigen::Vector3d(0, 2, 0);
+  CHECK_THROWS_AS((void)ik.solve(bad, object), std::invalid_argument);
+  bad[1].normal = Eigen::Vector3d::Zero();
+  CHECK_THROWS_AS((void)ik.solve(bad, object), std::invalid_argument);
+  bad = t;
+  bad[2].position.x() = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_AS((void)ik.solve(bad, object), std::invalid_argument);
+  CHECK_THROWS_AS(Ellipsoid::from_covariance(Eigen::Vector3d::Zero(), Eigen::Vector3d(1e-4, 1e-4, 0.0).asDiagonal()),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(Ellipsoid::from_covariance(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Constant(std::nan(""))),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(Ellipsoid::sphere(Eigen::Vector3d::Zero(), 0.0), std::invalid_argument);
+  HandIkOptions o;
+  o.position_tolerance = 0.0;
+  CHECK_THROWS_AS(HandIk<IcubRightHand>(IcubRightHand{}, o), std::invalid_argument);
+  o = HandIkOptions{};
+  o.time_budget = -1.0;
+  CHECK_THROWS_AS(HandIk<IcubRightHand>(IcubRightHand{}, o), std::invalid_argument);
+  o = HandIkOptions{};
+  o.starts = 0;
+  CHECK_THROWS_AS(HandIk<IcubRightHand>(IcubRightHand{}, o), std::invalid_argument);
+}
+
+TEST_CASE("hand IK: the same input gives the same answer") {
+  const HandIk<IcubLeftHand> ik;
+  Rng rng(5);
+  const auto made = triplet_from_fk(IcubLeftHand{}, rng);
+  const auto a = ik.solve(made.contacts, made.object), b = ik.solve(made.contacts, made.object);
+  CHECK(a.status == b.status);
+  CHECK(a.joints == b.joints);
+  CHECK(a.palm.matrix() == b.palm.matrix());
+}
