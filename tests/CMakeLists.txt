@@ -21,8 +21,8 @@ doctest_discover_tests(trigrasp_tests)
 
 # Tests on the third-party data (../shared/data): their own executable, disabled, loudly, when
 # the data folder is missing, so that a missing folder never passes for a green run.
-add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp)
-target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io doctest::doctest
+add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp test_data_urdf.cpp)
+target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(trigrasp_data_tests PRIVATE TRIGRASP_TEST_DATA_DIR="${TRIGRASP_DATA_DIR}")

@@ -17,9 +17,9 @@ namespace {
 
 template <class H>
 typename HandIk<H>::Joints random_joints(const H& hand, Rng& rng, double margin = 0.0) {
-  typename HandIk<H>::Joints q;
   const auto lo = hand.lower_limits(), hi = hand.upper_limits();
-  for (int j = 0; j < H::kActuatedJoints; ++j) q[j] = lo[j] + (margin + (1 - 2 * margin) * rng.uniform()) * (hi[j] - lo[j]);
+  typename HandIk<H>::Joints q(lo.size());
+  for (int j = 0; j < static_cast<int>(lo.size()); ++j) q[j] = lo[j] + (margin + (1 - 2 * margin) * rng.uniform()) * (hi[j] - lo[j]);
   return q;
 }
 
@@ -66,7 +66,7 @@ TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TR
   for (int trial = 0; trial < 50; ++trial) {
     const auto q = random_joints(hand, rng);
     const auto tips = hand.fingertips(q);
-    for (int j = 0; j < H::kActuatedJoints; ++j) {
+    for (int j = 0; j < static_cast<int>(q.size()); ++j) {
       auto qp = q, qm = q;
       qp[j] += h;
       qm[j] -= h;
@@ -133,6 +133,7 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
   for (int trial = 0; trial < 20; ++trial) {
     detail::HandIkProblem<H> p;
     p.hand = &hand;
+    p.joints = static_cast<int>(hand.lower_limits().size());
     p.object = Ellipsoid::from_covariance(Eigen::Vector3d(-0.3, 0.0, 0.0), Eigen::Vector3d(4e-4, 2e-4, 1e-4).asDiagonal());
     p.palm_centre = detail::palm_centre_of(hand);
     p.r0 = random_rotation(rng);
@@ -140,16 +141,14 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
       p.target[f] = Eigen::Vector3d(-0.3 + 0.05 * rng.normal(), 0.05 * rng.normal(), 0.05 * rng.normal());
       p.normal[f] = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
     }
-    constexpr int n = detail::HandIkProblem<H>::kVariables;
-    std::array<double, n> x{};
+    const int n = p.variables();
+    std::vector<double> x(static_cast<std::size_t>(n));
     for (int k = 0; k < 3; ++k) x[static_cast<std::size_t>(k)] = -0.3 + 0.1 * rng.normal();
     for (int k = 3; k < 6; ++k) x[static_cast<std::size_t>(k)] = 1.0 * rng.normal();  // far from the identity: tests Jr
     const auto q = random_joints(hand, rng);
-    for (int j = 0; j < H::kActuatedJoints; ++j) x[6 + static_cast<std::size_t>(j)] = q[j];
+    for (int j = 0; j < p.joints; ++j) x[6 + static_cast<std::size_t>(j)] = q[j];
 
-    std::array<double, n> g{};
-    std::array<double, 4 * n> gc{};
-    std::array<double, 9 * n> ge{};
+    std::vector<double> g(x.size()), gc(4 * x.size()), ge(9 * x.size());
     std::array<double, 4> c{};
     std::array<double, 9> e{};
     p.objective(x.data(), g.data());

@@ -1,6 +1,6 @@
 # A downstream project, as a user writes it: find the installed package and use it.
 cmake_minimum_required(VERSION 3.21)
 project(trigrasp_consumer LANGUAGES CXX)
-find_package(trigrasp 0.1 REQUIRED COMPONENTS quality)
+find_package(trigrasp 0.1 REQUIRED COMPONENTS quality io ik urdf)
 add_executable(consumer main.cpp)
-target_link_libraries(consumer PRIVATE trigrasp::trigrasp trigrasp::quality)
+target_link_libraries(consumer PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik)

@@ -1,4 +1,7 @@
 // Uses the installed headers: normals and sampling on a tiny synthetic plane.
+#include <trigrasp/hand/icub_hand.hpp>
+#include <trigrasp/ik/hand_ik.hpp>
+#include <trigrasp/io/pcd.hpp>
 #include <trigrasp/quality.hpp>
 #include <trigrasp/trigrasp.hpp>
 
@@ -24,9 +27,21 @@ int main() {
   const bool fc = trigrasp::is_force_closure(t, 0.5);
   const double epsilon = trigrasp::grasp_wrench_space(t, 0.5).epsilon;
   std::printf("force closure %d, epsilon %.3f\n", fc ? 1 : 0, epsilon);
+  // The io component (liblzf): a compressed PCD round trip.
+  trigrasp::io::CloudFile file;
+  file.points = plane;
+  const bool pcd_ok = trigrasp::io::parse_pcd(trigrasp::io::format_pcd(file)).points == plane;
+  // The ik component (NLopt): the iCub hand on pads made by its own forward kinematics.
+  const trigrasp::IcubRightHand hand;
+  const auto q = ((hand.lower_limits() + hand.upper_limits()) / 2).eval();
+  const auto tips = hand.fingertips(q);
+  trigrasp::Triplet pads;
+  for (std::size_t f = 0; f < 3; ++f) pads[f] = {tips[f].position + hand.fingertip_radius() * tips[f].push, -tips[f].push};
+  const auto ik = trigrasp::HandIk<trigrasp::IcubRightHand>(hand).solve(pads, trigrasp::Ellipsoid::sphere(pads[0].position, 0.001));
+  std::printf("pcd round trip %d, hand IK %s\n", pcd_ok ? 1 : 0, ik.success() ? "success" : ik.reason.c_str());
   // The plane z = 0.5 seen from the origin: every normal is -z.
   return normals.valid_count == plane.size() && normals.normal[0].z() < -0.999 && sample.size() == 16 && fc &&
-                 epsilon > 0.0
+                 epsilon > 0.0 && pcd_ok && ik.success()
              ? 0
              : 1;
 }

@@ -27,14 +27,23 @@
 
 namespace trigrasp {
 
+namespace detail {
+/// Zero for fixed sizes; empty (sized later) for Eigen::Dynamic.
+template <int Rows, int Cols>
+Eigen::Matrix<double, Rows, Cols> zero_or_empty() {
+  if constexpr (Rows == Eigen::Dynamic || Cols == Eigen::Dynamic) return {};
+  else return Eigen::Matrix<double, Rows, Cols>::Zero();
+}
+}  // namespace detail
+
 /// One fingertip in the palm frame: the pad centre, the unit direction the pad pushes along
 /// (z_i in the paper), and their derivatives with respect to the N actuated joints.
 template <int N>
 struct FingertipState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d push = Eigen::Vector3d::UnitZ();
-  Eigen::Matrix<double, 3, N> d_position = Eigen::Matrix<double, 3, N>::Zero();
-  Eigen::Matrix<double, 3, N> d_push = Eigen::Matrix<double, 3, N>::Zero();
+  Eigen::Matrix<double, 3, N> d_position = detail::zero_or_empty<3, N>();
+  Eigen::Matrix<double, 3, N> d_push = detail::zero_or_empty<3, N>();
 };
 
 template <int N>

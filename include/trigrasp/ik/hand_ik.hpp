@@ -119,7 +119,7 @@ struct HandIkSolution {
   HandIkStatus status = HandIkStatus::Deadline;
   std::string reason;                        ///< empty on success
   Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();  ///< palm frame in the contacts' frame
-  Eigen::Matrix<double, N, 1> joints = Eigen::Matrix<double, N, 1>::Zero();  ///< actuated, radians
+  Eigen::Matrix<double, N, 1> joints = detail::zero_or_empty<N, 1>();  ///< actuated, radians
   Eigen::VectorXd kinematic_joints;          ///< after coupling, radians
   std::array<int, 3> contact_of_finger{0, 1, 2};  ///< finger f touches contact contact_of_finger[f]
   std::array<Eigen::Vector3d, 3> pad_positions{};  ///< per finger, contacts' frame
@@ -174,13 +174,14 @@ inline Eigen::Isometry3d rigid_fit(const std::array<Eigen::Vector3d, 3>& a, cons
 /// analytic gradients, laid out for NLopt (x = [p, w, q]; gradients row-major, m x n).
 template <class H>
 struct HandIkProblem {
-  static constexpr int N = H::kActuatedJoints;
-  static constexpr int kVariables = 6 + N;
+  static constexpr int N = H::kActuatedJoints;  // Eigen::Dynamic for a runtime hand
   static constexpr int kConstraints = 4;  // three pad distances, the palm
 
   using Joints = Eigen::Matrix<double, N, 1>;
 
   const H* hand = nullptr;
+  int joints = 0;  ///< the hand's actuated joints (nq)
+  int variables() const { return 6 + joints; }
   std::array<Eigen::Vector3d, 3> target{};  ///< per finger: contact + radius * normal
   std::array<Eigen::Vector3d, 3> normal{};  ///< per finger: outward unit normal
   Ellipsoid object;
@@ -195,10 +196,10 @@ struct HandIkProblem {
     Eigen::Matrix3d rotation, jr;
   };
   // Fingertips depend on q only; SLSQP asks for the objective and the constraints at the same x.
-  mutable Joints cached_q = Joints::Constant(std::numeric_limits<double>::quiet_NaN());
+  mutable Joints cached_q;
   mutable HandState<N> cached_tips{};
   const HandState<N>& tips_at(const Joints& q) const {
-    if (!(q.array() == cached_q.array()).all()) {
+    if (cached_q.size() != q.size() || !(q.array() == cached_q.array()).all()) {
       cached_tips = hand->fingertips(q);
       cached_q = q;
     }
@@ -209,7 +210,7 @@ struct HandIkProblem {
     Pose s;
     s.p = Eigen::Vector3d(x[0], x[1], x[2]);
     s.w = Eigen::Vector3d(x[3], x[4], x[5]);
-    for (int j = 0; j < N; ++j) s.q[j] = x[6 + j];
+    s.q = Eigen::Map<const Joints>(x + 6, joints);
     s.rotation = r0 * so3_exp(s.w);
     s.jr = so3_right_jacobian(s.w);
     return s;
@@ -220,7 +221,8 @@ struct HandIkProblem {
     const Pose s = pose(x);
     const HandState<N>& tips = tips_at(s.q);
     double f = 0.0;
-    if (grad) std::fill(grad, grad + kVariables, 0.0);
+    const int nv = variables();
+    if (grad) std::fill(grad, grad + nv, 0.0);
     for (int i = 0; i < 3; ++i) {
       const auto& tip = tips[static_cast<std::size_t>(i)];
       const Eigen::Vector3d& n = normal[static_cast<std::size_t>(i)];
@@ -229,7 +231,7 @@ struct HandIkProblem {
         const Eigen::RowVector3d dw = -n.transpose() * s.rotation * skew(tip.push) * s.jr;
         const Eigen::Matrix<double, 1, N> dq = n.transpose() * s.rotation * tip.d_push;
         for (int k = 0; k < 3; ++k) grad[3 + k] += dw[k];
-        for (int j = 0; j < N; ++j) grad[6 + j] += dq[j];
+        for (int j = 0; j < joints; ++j) grad[6 + j] += dq[j];
       }
     }
     return f;
@@ -238,20 +240,21 @@ struct HandIkProblem {
   void constraints(double* result, const double* x, double* grad) const {
     const Pose s = pose(x);
     const HandState<N>& tips = tips_at(s.q);
-    if (grad) std::fill(grad, grad + kConstraints * kVariables, 0.0);
+    const int nv = variables();
+    if (grad) std::fill(grad, grad + kConstraints * nv, 0.0);
     const double inv_tol2 = 1.0 / (tolerance * tolerance);
     for (int i = 0; i < 3; ++i) {
       const auto& tip = tips[static_cast<std::size_t>(i)];
       const Eigen::Vector3d e = s.p + s.rotation * tip.position - target[static_cast<std::size_t>(i)];
       result[i] = e.squaredNorm() * inv_tol2 - 1.0;
       if (grad) {
-        double* g = grad + i * kVariables;
+        double* g = grad + i * nv;
         const Eigen::RowVector3d de = 2.0 * inv_tol2 * e.transpose();
         for (int k = 0; k < 3; ++k) g[k] = de[k];
         const Eigen::RowVector3d dw = -de * s.rotation * skew(tip.position) * s.jr;
         const Eigen::Matrix<double, 1, N> dq = de * s.rotation * tip.d_position;
         for (int k = 0; k < 3; ++k) g[3 + k] = dw[k];
-        for (int j = 0; j < N; ++j) g[6 + j] = dq[j];
+        for (int j = 0; j < joints; ++j) g[6 + j] = dq[j];
       }
     }
     // Palm centre outside the ellipsoid: 1 - level(c) <= 0.
@@ -259,7 +262,7 @@ struct HandIkProblem {
     const Eigen::Vector3d ac = object.inverse_shape * (c - object.centre);
     result[3] = 1.0 - (c - object.centre).dot(ac);
     if (grad) {
-      double* g = grad + 3 * kVariables;
+      double* g = grad + 3 * nv;
       const Eigen::RowVector3d dc = -2.0 * ac.transpose();
       for (int k = 0; k < 3; ++k) g[k] = dc[k];
       const Eigen::RowVector3d dw = -dc * s.rotation * skew(palm_centre) * s.jr;
@@ -271,7 +274,8 @@ struct HandIkProblem {
   void pad_equalities(double* result, const double* x, double* grad) const {
     const Pose s = pose(x);
     const HandState<N>& tips = tips_at(s.q);
-    if (grad) std::fill(grad, grad + 9 * kVariables, 0.0);
+    const int nv = variables();
+    if (grad) std::fill(grad, grad + 9 * nv, 0.0);
     const double inv_tol = 1.0 / tolerance;
     for (int i = 0; i < 3; ++i) {
       const auto& tip = tips[static_cast<std::size_t>(i)];
@@ -281,10 +285,10 @@ struct HandIkProblem {
         const Eigen::Matrix3d dw = -inv_tol * s.rotation * skew(tip.position) * s.jr;
         const Eigen::Matrix<double, 3, N> dq = inv_tol * s.rotation * tip.d_position;
         for (int k = 0; k < 3; ++k) {
-          double* g = grad + (3 * i + k) * kVariables;
+          double* g = grad + (3 * i + k) * nv;
           g[k] = inv_tol;
           for (int c = 0; c < 3; ++c) g[3 + c] = dw(k, c);
-          for (int j = 0; j < N; ++j) g[6 + j] = dq(k, j);
+          for (int j = 0; j < joints; ++j) g[6 + j] = dq(k, j);
         }
       }
     }
@@ -292,10 +296,11 @@ struct HandIkProblem {
   /// The palm centre outside the ellipsoid: 1 - level(c) <= 0.
   void palm_outside(double* result, const double* x, double* grad) const {
     double all[kConstraints];
-    double all_grad[kConstraints * kVariables];
-    constraints(all, x, grad ? all_grad : nullptr);
+    thread_local std::vector<double> all_grad;
+    all_grad.resize(static_cast<std::size_t>(kConstraints * variables()));
+    constraints(all, x, grad ? all_grad.data() : nullptr);
     result[0] = all[3];
-    if (grad) std::copy(all_grad + 3 * kVariables, all_grad + 4 * kVariables, grad);
+    if (grad) std::copy(all_grad.begin() + 3 * variables(), all_grad.begin() + 4 * variables(), grad);
   }
   static void nlopt_pad_equalities(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
     static_cast<const HandIkProblem*>(self)->pad_equalities(result, x, grad);
@@ -383,6 +388,7 @@ class HandIk {
                                            std::chrono::duration<double>(options_.time_budget));
     Rng rng(options_.seed);
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
+    const int nq = static_cast<int>(lo.size());
     const Eigen::Vector3d centroid = (contacts[0].position + contacts[1].position + contacts[2].position) / 3.0;
 
     std::vector<std::array<int, 3>> assignments;
@@ -406,10 +412,11 @@ class HandIk {
         // Start joints: mid-range first, then random within the limits.
         Joints q0 = 0.5 * (lo + hi);
         if (start > 0) {
-          for (int j = 0; j < N; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
+          for (int j = 0; j < nq; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
         }
         detail::HandIkProblem<H> problem;
         problem.hand = &hand_;
+        problem.joints = nq;
         problem.object = object;
         problem.palm_centre = palm_centre_;
         problem.tolerance = options_.position_tolerance;
@@ -425,8 +432,8 @@ class HandIk {
         const Eigen::Isometry3d fit = detail::rigid_fit(tip_positions, targets);
         problem.r0 = fit.linear();
 
-        constexpr int nv = detail::HandIkProblem<H>::kVariables;
-        std::array<double, nv> x{}, xl{}, xu{};
+        const int nv = problem.variables();
+        std::vector<double> x(static_cast<std::size_t>(nv)), xl(x.size()), xu(x.size());
         for (int k = 0; k < 3; ++k) {
           x[static_cast<std::size_t>(k)] = fit.translation()[k];
           xl[static_cast<std::size_t>(k)] = centroid[k] - options_.palm_reach;
@@ -435,12 +442,12 @@ class HandIk {
           xl[3 + static_cast<std::size_t>(k)] = -std::numbers::pi;
           xu[3 + static_cast<std::size_t>(k)] = std::numbers::pi;
         }
-        for (int j = 0; j < N; ++j) {
+        for (int j = 0; j < nq; ++j) {
           x[6 + static_cast<std::size_t>(j)] = q0[j];
           xl[6 + static_cast<std::size_t>(j)] = lo[j];
           xu[6 + static_cast<std::size_t>(j)] = hi[j];
         }
-        detail::NloptHandle opt(NLOPT_LD_SLSQP, nv);
+        detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(nv));
         nlopt_set_lower_bounds(opt.get(), xl.data());
         nlopt_set_upper_bounds(opt.get(), xu.data());
         nlopt_set_min_objective(opt.get(), &detail::HandIkProblem<H>::nlopt_objective, &problem);
@@ -542,8 +549,8 @@ class HandIk {
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
     for (auto& s : spans_) s = {std::numeric_limits<double>::infinity(), 0.0};
     for (int k = 0; k < 4096; ++k) {
-      Joints q;
-      for (int j = 0; j < N; ++j) {
+      Joints q(lo.size());
+      for (int j = 0; j < static_cast<int>(lo.size()); ++j) {
         const double u = k < 2 ? double(k) : rng.uniform();  // both limit corners, then random
         q[j] = lo[j] + u * (hi[j] - lo[j]);
       }

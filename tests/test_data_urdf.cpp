@@ -1,0 +1,220 @@
+// URDF hands (urdfdom) on the shared URDFs: the compiled-in iCub hands against the iCub URDF,
+// mimic joints read from the Barrett URDF, the Robotiq 3-finger loaded; their Jacobians against
+// finite differences; the IK on a URDF hand; and broken input.
+#include "support/data.hpp"
+
+#include <trigrasp/hand/icub_hand.hpp>
+#include <trigrasp/hand/urdf_hand.hpp>
+#include <trigrasp/ik/hand_ik.hpp>
+
+#include <doctest/doctest.h>
+
+#include <numbers>
+
+using namespace trigrasp;
+using trigrasp::test::data_file;
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The iCub URDF as an 8-joint hand like the compiled-in one: each distal motor drives its two
+// links through links 2 and 3 (3 follows 2), the middle finger's abduction (0..0 in the URDF) is
+// held, and the index abduction is URDF index_0 = abduction - 20 deg (data/README.md).
+UrdfHand icub_from_urdf(Side side) {
+  const std::string s = side == Side::Right ? "r" : "l";
+  UrdfHandOptions o;
+  o.name = "icub-urdf";
+  o.palm_link = s + "_hand_dh_frame";
+  o.tip_links = {s + "_hand_thumb_tip", s + "_hand_index_tip", s + "_hand_middle_tip"};
+  o.couplings = {{s + "_hand_thumb_3_joint", s + "_hand_thumb_2_joint", 1.0, 0.0},
+                 {s + "_hand_index_3_joint", s + "_hand_index_2_joint", 1.0, 0.0},
+                 {s + "_hand_middle_3_joint", s + "_hand_middle_2_joint", 1.0, 0.0},
+                 {s + "_hand_middle_0_joint", "", 1.0, 0.0}};
+  return UrdfHand::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), o);
+}
+
+UrdfHand barrett_from_urdf() {
+  UrdfHandOptions o;
+  o.name = "barrett-urdf";
+  o.palm_link = "bh_base_link";
+  o.tip_links = {"bh_finger_13_link", "bh_finger_23_link", "bh_finger_33_link"};
+  // The pad 40 mm along the distal link (its visual runs along -x), pushing the way the finger
+  // closes: the joint turns about -z, so the pad moves along (-z) x (-x) = +y.
+  for (auto& pad : o.pad_in_tip) pad = Eigen::Vector3d(-0.04, 0.0, 0.0);
+  for (auto& push : o.push_in_tip) push = Eigen::Vector3d::UnitY();
+  o.fingertip_radius = 0.008;
+  o.max_triangle_area = 0.006;
+  o.spacing = SpacingLimits{0.015, 0.16, 0.12};
+  o.shapes = {false, true, true, true};
+  return UrdfHand::from_file(data_file("urdf/barrett_bh280.urdf"), o);
+}
+
+UrdfHand robotiq_from_urdf() {
+  UrdfHandOptions o;
+  o.name = "robotiq-3f";
+  o.palm_link = "palm";
+  o.tip_links = {"finger_1_link_3", "finger_2_link_3", "finger_middle_link_3"};
+  // The file's limits are placeholders (0..pi); the realistic ones (data/README.md):
+  for (const char* f : {"finger_1", "finger_2", "finger_middle"}) {
+    o.limits.push_back({std::string(f) + "_joint_1", 0.0, 1.2217});
+    o.limits.push_back({std::string(f) + "_joint_2", 0.0, 1.5708});
+    o.limits.push_back({std::string(f) + "_joint_3", -0.6632, 1.0471});
+  }
+  o.limits.push_back({"palm_finger_1_joint", -0.16, 0.25});
+  o.limits.push_back({"palm_finger_2_joint", -0.25, 0.16});
+  return UrdfHand::from_file(data_file("urdf/robotiq-3f-gripper_articulated.urdf"), o);
+}
+
+template <class H>
+double worst_jacobian_error(const H& hand, int trials) {
+  Rng rng(3);
+  const auto lo = hand.lower_limits(), hi = hand.upper_limits();
+  double worst = 0.0;
+  for (int t = 0; t < trials; ++t) {
+    Eigen::VectorXd q(lo.size());
+    for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
+    const auto tips = hand.fingertips(q);
+    for (Eigen::Index j = 0; j < q.size(); ++j) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[j] += 1e-6;
+      qm[j] -= 1e-6;
+      const auto a = hand.fingertips(qp), b = hand.fingertips(qm);
+      for (std::size_t f = 0; f < 3; ++f) {
+        worst = std::max(worst, ((a[f].position - b[f].position) / 2e-6 - tips[f].d_position.col(j)).norm());
+        worst = std::max(worst, ((a[f].push - b[f].push) / 2e-6 - tips[f].d_push.col(j)).norm());
+      }
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("the compiled-in iCub hands match the iCub URDF's fingertips") {
+  for (const Side side : {Side::Right, Side::Left}) {
+    CAPTURE(to_string(side));
+    const UrdfHand urdf = icub_from_urdf(side);
+    REQUIRE(urdf.lower_limits().size() == 8);
+    Rng rng(1);
+    const IcubRightHand right;
+    const IcubLeftHand left;
+    double worst = 0.0, worst_angle = 0.0, sum = 0.0;
+    int n = 0;
+    for (int k = 0; k < 1000; ++k) {
+      IcubRightHand::Joints q;
+      for (int j = 0; j < 8; ++j) q[j] = right.lower_limits()[j] + rng.uniform() * (right.upper_limits()[j] - right.lower_limits()[j]);
+      Eigen::VectorXd u(8);
+      u << q[0], q[1], q[2] / 2, q[3] - 20 * kDeg, q[4], q[5] / 2, q[6], q[7] / 2;
+      const auto a = side == Side::Right ? right.fingertips(q) : left.fingertips(q);
+      const auto b = urdf.fingertips(u);
+      for (std::size_t f = 0; f < 3; ++f) {
+        const double e = (a[f].position - b[f].position).norm();
+        worst = std::max(worst, e);
+        sum += e;
+        ++n;
+        worst_angle = std::max(worst_angle, std::acos(std::clamp(a[f].push.dot(b[f].push), -1.0, 1.0)));
+      }
+    }
+    MESSAGE(std::string(to_string(side)) << " hand vs URDF: mean " << sum / n * 1e3 << " mm, worst " << worst * 1e3 << " mm, worst pad direction "
+                            << worst_angle / kDeg << " deg");
+    // iKin's 2014 hand and the URDF (an iCub 2.5 model) differ by a few millimetres, the most at
+    // the thumb (its fixed link: d 5.6 mm vs 4.9 mm), as data/README.md says ("about 3 mm").
+    CHECK(sum / n < 3e-3);
+    CHECK(worst < 5e-3);
+    CHECK(worst_angle < 3.0 * kDeg);
+  }
+}
+
+TEST_CASE("URDF hands: mimic joints, limits and Jacobians (iCub, Barrett BH8-280, Robotiq 3-finger)") {
+  const UrdfHand barrett = barrett_from_urdf();
+  // j21 mimics j11, each distal mimics its proximal: 4 actuated joints, as the BH8-280 has.
+  CHECK(barrett.actuated_joint_names() == std::vector<std::string>{"bh_j11_joint", "bh_j12_joint", "bh_j22_joint", "bh_j32_joint"});
+  CHECK(barrett.kinematic_joint_names().size() == 8);
+  const UrdfHand robotiq = robotiq_from_urdf();
+  CHECK(robotiq.lower_limits().size() == 11);
+  CHECK(robotiq.upper_limits().maxCoeff() < 1.6);  // the overrides, not the file's placeholder pi
+  const UrdfHand icub = icub_from_urdf(Side::Right);
+  for (const UrdfHand* h : {&barrett, &robotiq, &icub}) {
+    CAPTURE(h->name());
+    CHECK(worst_jacobian_error(*h, 20) < 1e-8);
+  }
+}
+
+TEST_CASE("hand IK on URDF hands: round trips solved") {
+  for (const UrdfHand& hand : {barrett_from_urdf(), icub_from_urdf(Side::Left)}) {
+    CAPTURE(hand.name());
+    const HandIk<UrdfHand> ik(hand);
+    Rng rng(99);
+    int tried = 0, solved = 0;
+    while (tried < 40) {
+      const auto lo = hand.lower_limits(), hi = hand.upper_limits();
+      Eigen::VectorXd q(lo.size());
+      for (Eigen::Index j = 0; j < q.size(); ++j) q[j] = lo[j] + (0.05 + 0.9 * rng.uniform()) * (hi[j] - lo[j]);
+      Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();
+      palm.linear() = Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
+      palm.translation() = Eigen::Vector3d(-0.3, 0.0, 0.0);
+      const auto tips = hand.fingertips(q);
+      Triplet t;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+      for (std::size_t f = 0; f < 3; ++f) {
+        t[f].normal = -(palm.linear() * tips[f].push);
+        t[f].position = palm * tips[f].position - hand.fingertip_radius() * t[f].normal;
+        centroid += t[f].position / 3.0;
+      }
+      const auto object = Ellipsoid::sphere(centroid, 0.005);
+      if (object.level(palm * detail::palm_centre_of(hand)) <= 1.0) continue;
+      ++tried;
+      const auto s = ik.solve(t, object);
+      if (!s.success()) {
+        MESSAGE(hand.name() << " failed: " << s.reason);
+        continue;
+      }
+      ++solved;
+      const auto got = hand.fingertips(s.joints);
+      for (std::size_t f = 0; f < 3; ++f) {
+        const auto& c = t[static_cast<std::size_t>(s.contact_of_finger[f])];
+        CHECK((s.palm * got[f].position - (c.position + hand.fingertip_radius() * c.normal)).norm() < 1e-3);
+      }
+    }
+    MESSAGE(hand.name() << ": solved " << solved << " of " << tried);
+    CHECK(solved >= 38);
+  }
+}
+
+TEST_CASE("URDF hands: broken input is a clear error") {
+  UrdfHandOptions o;
+  o.palm_link = "r_hand_dh_frame";
+  o.tip_links = {"r_hand_thumb_tip", "r_hand_index_tip", "r_hand_middle_tip"};
+  const std::string path = data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf");
+  CHECK_NOTHROW((void)UrdfHand::from_file(path, o));
+  auto fails_with = [](auto make, const std::string& what) {
+    try {
+      (void)make();
+      FAIL("no error");
+    } catch (const std::invalid_argument& e) {
+      CAPTURE(e.what());
+      CHECK(std::string(e.what()).find(what) != std::string::npos);
+    }
+  };
+  fails_with([&] { return UrdfHand::from_string("", o); }, "empty");
+  fails_with([&] { return UrdfHand::from_string("<robot name='x'><link name='a'/>", o); }, "not a valid URDF");
+  fails_with([&] { return UrdfHand::from_file("/nonexistent.urdf", o); }, "cannot open");
+  auto bad = o;
+  bad.palm_link = "r_hand_palm_that_is_not_there";
+  fails_with([&] { return UrdfHand::from_file(path, bad); }, "no link named 'r_hand_palm_that_is_not_there'");
+  bad = o;
+  bad.tip_links[1] = "r_hand_index_typo";
+  fails_with([&] { return UrdfHand::from_file(path, bad); }, "no link named 'r_hand_index_typo'");
+  bad = o;
+  bad.tip_links[2] = "l_hand_middle_tip";  // the other arm
+  fails_with([&] { return UrdfHand::from_file(path, bad); }, "is not below palm link");
+  bad = o;
+  bad.couplings = {{"r_hand_index_3_joint", "no_such_joint", 1.0, 0.0}};
+  fails_with([&] { return UrdfHand::from_file(path, bad); }, "which does not exist");
+  bad = o;
+  bad.couplings = {{"r_hand_index_3_joint", "r_hand_index_2_joint", 1.0, 0.0}, {"r_hand_index_2_joint", "r_hand_index_1_joint", 1.0, 0.0}};
+  fails_with([&] { return UrdfHand::from_file(path, bad); }, "itself coupled");
+  const UrdfHand hand = UrdfHand::from_file(path, o);
+  CHECK_THROWS_AS((void)hand.fingertips(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
