@@ -34,3 +34,10 @@ if(TARGET trigrasp::io)
   target_link_libraries(trigrasp_bench_search_paper PRIVATE trigrasp::io trigrasp_project_options)
   target_compile_definitions(trigrasp_bench_search_paper PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
 endif()
+
+# Hand IK on triplets found on the shared views (paper Table II): a plain executable.
+if(TARGET trigrasp::io AND TARGET trigrasp::ik)
+  add_executable(trigrasp_bench_hand_ik bench_hand_ik.cpp)
+  target_link_libraries(trigrasp_bench_hand_ik PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
+  target_compile_definitions(trigrasp_bench_hand_ik PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
+endif()

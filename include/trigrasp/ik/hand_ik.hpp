@@ -35,6 +35,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <numeric>
 #include <string>
 #include <vector>
 
@@ -86,6 +87,9 @@ struct HandIkOptions {
   double ftol_abs = 1e-9;
   double palm_reach = 0.3;           ///< metres: the palm position is searched within this of the contacts' centroid
   std::uint64_t seed = 1;            ///< starts after the first are drawn from this
+  int screening_evaluations = 25;    ///< per assignment before choosing which to finish (0: finish all)
+  int screened_keep = 2;             ///< assignments finished per pass after screening
+  int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
 
   void validate() const {
@@ -404,73 +408,110 @@ class HandIk {
       if (within_spans(contacts, assignment)) admitted.push_back(assignment);
       else ++pruned;
     }
+    // One start: the problem for an assignment, its start point (mid-range joints on the first
+    // pass, random ones later, the palm fitted rigidly to the contacts) and bounds.
+    struct Start {
+      detail::HandIkProblem<H> problem;
+      std::array<int, 3> assignment;
+      std::vector<double> x, xl, xu;
+      Solution judged;
+    };
+    auto prepare = [&](const std::array<int, 3>& assignment, int pass) {
+      Start st;
+      st.assignment = assignment;
+      Joints q0 = 0.5 * (lo + hi);
+      if (pass > 0) {
+        for (int j = 0; j < nq; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
+      }
+      auto& problem = st.problem;
+      problem.hand = &hand_;
+      problem.joints = nq;
+      problem.object = object;
+      problem.palm_centre = palm_centre_;
+      problem.tolerance = options_.position_tolerance;
+      const HandState<N> tips0 = hand_.fingertips(q0);
+      std::array<Eigen::Vector3d, 3> tip_positions;
+      for (std::size_t f = 0; f < 3; ++f) {
+        const auto& c = contacts[static_cast<std::size_t>(assignment[f])];
+        problem.normal[f] = c.normal;
+        problem.target[f] = c.position + hand_.fingertip_radius() * c.normal;
+        tip_positions[f] = tips0[f].position;
+      }
+      const Eigen::Isometry3d fit = detail::rigid_fit(tip_positions, problem.target);
+      problem.r0 = fit.linear();
+      const auto nv = static_cast<std::size_t>(problem.variables());
+      st.x.resize(nv);
+      st.xl.resize(nv);
+      st.xu.resize(nv);
+      for (std::size_t k = 0; k < 3; ++k) {
+        st.xl[k] = centroid[static_cast<Eigen::Index>(k)] - options_.palm_reach;
+        st.xu[k] = centroid[static_cast<Eigen::Index>(k)] + options_.palm_reach;
+        st.x[k] = std::clamp(fit.translation()[static_cast<Eigen::Index>(k)], st.xl[k], st.xu[k]);
+        st.xl[3 + k] = -std::numbers::pi;
+        st.xu[3 + k] = std::numbers::pi;
+      }
+      for (int j = 0; j < nq; ++j) {
+        st.x[6 + static_cast<std::size_t>(j)] = q0[j];
+        st.xl[6 + static_cast<std::size_t>(j)] = lo[j];
+        st.xu[6 + static_cast<std::size_t>(j)] = hi[j];
+      }
+      return st;
+    };
+    auto optimise = [&](Start& st, int max_evaluations) {
+      detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(st.x.size()));
+      nlopt_set_lower_bounds(opt.get(), st.xl.data());
+      nlopt_set_upper_bounds(opt.get(), st.xu.data());
+      nlopt_set_min_objective(opt.get(), &detail::HandIkProblem<H>::nlopt_objective, &st.problem);
+      if (options_.pads_as_equalities) {
+        const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
+        nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandIkProblem<H>::nlopt_pad_equalities, &st.problem, tol.data());
+        nlopt_add_inequality_constraint(opt.get(), &detail::HandIkProblem<H>::nlopt_palm_outside, &st.problem, 1e-6);
+      } else {
+        const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
+        nlopt_add_inequality_mconstraint(opt.get(), 4, &detail::HandIkProblem<H>::nlopt_constraints, &st.problem, tol.data());
+      }
+      nlopt_set_xtol_rel(opt.get(), options_.xtol_rel);
+      nlopt_set_ftol_abs(opt.get(), options_.ftol_abs);
+      nlopt_set_maxeval(opt.get(), max_evaluations);
+      const double remaining = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+      nlopt_set_maxtime(opt.get(), std::max(1e-4, remaining));
+      double f = 0.0;
+      const int before = st.problem.evaluations;
+      const nlopt_result r = nlopt_optimize(opt.get(), st.x.data(), &f);
+      evaluations += st.problem.evaluations - before;
+      st.judged = judge(st.problem, st.x.data(), st.assignment);
+      st.judged.solver_status = static_cast<int>(r);
+      return r;
+    };
+
     // Passes: every admitted assignment from the mid-range start, then, only while nothing has
-    // succeeded, from random starts.
-    for (int start = 0; start < options_.starts && !(start > 0 && best.success()); ++start) {
+    // succeeded, from random starts. With screening, each pass first runs every assignment for a
+    // few evaluations and finishes only the most promising (by the order of `better`).
+    for (int pass = 0; pass < options_.starts && !(pass >= options_.min_passes && best.success()); ++pass) {
+      std::vector<Start> starts;
       for (const auto& assignment : admitted) {
         if (std::chrono::steady_clock::now() >= deadline) break;
-        // Start joints: mid-range first, then random within the limits.
-        Joints q0 = 0.5 * (lo + hi);
-        if (start > 0) {
-          for (int j = 0; j < nq; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
-        }
-        detail::HandIkProblem<H> problem;
-        problem.hand = &hand_;
-        problem.joints = nq;
-        problem.object = object;
-        problem.palm_centre = palm_centre_;
-        problem.tolerance = options_.position_tolerance;
-        const HandState<N> tips0 = hand_.fingertips(q0);
-        std::array<Eigen::Vector3d, 3> tip_positions, targets;
-        for (int f = 0; f < 3; ++f) {
-          const auto& c = contacts[static_cast<std::size_t>(assignment[static_cast<std::size_t>(f)])];
-          problem.normal[static_cast<std::size_t>(f)] = c.normal;
-          problem.target[static_cast<std::size_t>(f)] = c.position + hand_.fingertip_radius() * c.normal;
-          tip_positions[static_cast<std::size_t>(f)] = tips0[static_cast<std::size_t>(f)].position;
-          targets[static_cast<std::size_t>(f)] = problem.target[static_cast<std::size_t>(f)];
-        }
-        const Eigen::Isometry3d fit = detail::rigid_fit(tip_positions, targets);
-        problem.r0 = fit.linear();
-
-        const int nv = problem.variables();
-        std::vector<double> x(static_cast<std::size_t>(nv)), xl(x.size()), xu(x.size());
-        for (int k = 0; k < 3; ++k) {
-          x[static_cast<std::size_t>(k)] = fit.translation()[k];
-          xl[static_cast<std::size_t>(k)] = centroid[k] - options_.palm_reach;
-          xu[static_cast<std::size_t>(k)] = centroid[k] + options_.palm_reach;
-          x[static_cast<std::size_t>(k)] = std::clamp(x[static_cast<std::size_t>(k)], xl[static_cast<std::size_t>(k)], xu[static_cast<std::size_t>(k)]);
-          xl[3 + static_cast<std::size_t>(k)] = -std::numbers::pi;
-          xu[3 + static_cast<std::size_t>(k)] = std::numbers::pi;
-        }
-        for (int j = 0; j < nq; ++j) {
-          x[6 + static_cast<std::size_t>(j)] = q0[j];
-          xl[6 + static_cast<std::size_t>(j)] = lo[j];
-          xu[6 + static_cast<std::size_t>(j)] = hi[j];
-        }
-        detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(nv));
-        nlopt_set_lower_bounds(opt.get(), xl.data());
-        nlopt_set_upper_bounds(opt.get(), xu.data());
-        nlopt_set_min_objective(opt.get(), &detail::HandIkProblem<H>::nlopt_objective, &problem);
-        if (options_.pads_as_equalities) {
-          const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
-          nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandIkProblem<H>::nlopt_pad_equalities, &problem, tol.data());
-          nlopt_add_inequality_constraint(opt.get(), &detail::HandIkProblem<H>::nlopt_palm_outside, &problem, 1e-6);
-        } else {
-          const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
-          nlopt_add_inequality_mconstraint(opt.get(), 4, &detail::HandIkProblem<H>::nlopt_constraints, &problem, tol.data());
-        }
-        nlopt_set_xtol_rel(opt.get(), options_.xtol_rel);
-        nlopt_set_ftol_abs(opt.get(), options_.ftol_abs);
-        nlopt_set_maxeval(opt.get(), options_.max_evaluations);
-        const double remaining = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-        nlopt_set_maxtime(opt.get(), std::max(1e-4, remaining));
-        double f = 0.0;
-        const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
-        evaluations += problem.evaluations;
+        starts.push_back(prepare(assignment, pass));
         ++starts_run;
-        Solution s = judge(problem, x.data(), assignment);
-        s.solver_status = static_cast<int>(r);
-        if (better(s, best)) best = s;
+      }
+      const bool screen = options_.screening_evaluations > 0 && starts.size() > static_cast<std::size_t>(options_.screened_keep);
+      std::vector<std::size_t> order(starts.size());
+      std::iota(order.begin(), order.end(), std::size_t{0});
+      if (screen) {
+        for (auto& st : starts) {
+          const nlopt_result r = optimise(st, options_.screening_evaluations);
+          if (r != NLOPT_MAXEVAL_REACHED && r != NLOPT_MAXTIME_REACHED) st.judged.solver_status = -1000 - static_cast<int>(r);  // converged: final
+        }
+        std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return better(starts[a].judged, starts[b].judged); });
+      }
+      for (std::size_t k = 0; k < order.size(); ++k) {
+        Start& st = starts[order[k]];
+        const bool finished = screen && st.judged.solver_status <= -1000;
+        if (finished) st.judged.solver_status = -(st.judged.solver_status + 1000);
+        if (!screen || (k < static_cast<std::size_t>(options_.screened_keep) && !finished)) {
+          if (std::chrono::steady_clock::now() < deadline) optimise(st, options_.max_evaluations);
+        }
+        if (better(st.judged, best)) best = st.judged;
       }
     }
     best.evaluations = evaluations;
