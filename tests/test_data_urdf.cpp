@@ -3,6 +3,8 @@
 // finite differences; the IK on a URDF hand; and broken input.
 #include "support/data.hpp"
 
+#include <trigrasp/arm/icub_arm.hpp>
+#include <trigrasp/arm/urdf_arm.hpp>
 #include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/hand/urdf_hand.hpp>
 #include <trigrasp/ik/hand_ik.hpp>
@@ -217,4 +219,55 @@ TEST_CASE("URDF hands: broken input is a clear error") {
   fails_with([&] { return UrdfHand::from_file(path, bad); }, "itself coupled");
   const UrdfHand hand = UrdfHand::from_file(path, o);
   CHECK_THROWS_AS((void)hand.fingertips(Eigen::VectorXd::Zero(3)), std::invalid_argument);
+}
+
+TEST_CASE("the compiled-in iCub arms (v2) match the iCub URDF from root_link to the hand frame") {
+  for (const Side side : {Side::Right, Side::Left}) {
+    const std::string s = side == Side::Right ? "r" : "l";
+    const UrdfArm urdf = UrdfArm::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), "root_link", s + "_hand_dh_frame");
+    REQUIRE(urdf.joint_names().size() == 10);
+    CHECK(urdf.joint_names()[0] == "torso_pitch");
+    CHECK(urdf.joint_names()[9] == s + "_wrist_yaw");
+    Rng rng(5);
+    double worst = 0.0, sum = 0.0, worst_angle = 0.0;
+    const int trials = 1000;
+    for (int k = 0; k < trials; ++k) {
+      Eigen::Matrix<double, 10, 1> q;
+      for (int j = 0; j < 10; ++j) {
+        // Within both models' limits (they differ: data/README.md).
+        const double lo = std::max(IcubRightArm{}.lower_limits()[j], urdf.lower_limits()[j]);
+        const double hi = std::min(IcubRightArm{}.upper_limits()[j], urdf.upper_limits()[j]);
+        q[j] = lo + rng.uniform() * (hi - lo);
+      }
+      const Eigen::Isometry3d a = side == Side::Right ? IcubArm<Side::Right, IcubArmVersion::V2>{}.end_effector(q)
+                                                      : IcubArm<Side::Left, IcubArmVersion::V2>{}.end_effector(q);
+      const Eigen::Isometry3d b = urdf.end_effector(Eigen::VectorXd(q));
+      const double e = (a.translation() - b.translation()).norm();
+      worst = std::max(worst, e);
+      sum += e;
+      worst_angle = std::max(worst_angle, Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle());
+    }
+    MESSAGE(s << " arm v2 vs URDF: mean " << sum / trials * 1e3 << " mm, worst " << worst * 1e3 << " mm, worst angle " << worst_angle
+              << " rad");
+    // The reference says the URDF (v2-like) end effector differs "by up to 6 mm" from right_v2;
+    // across the whole joint space we measure more: a mean of 7 mm, at worst 10 mm, with the
+    // orientations identical. The tolerance here is what we measured, not the reference's figure.
+    CHECK(sum / trials < 8e-3);
+    CHECK(worst < 0.012);
+    CHECK(worst_angle < 1e-4);
+    // The URDF arm's own Jacobian against finite differences.
+    Eigen::VectorXd q = 0.5 * (urdf.lower_limits() + urdf.upper_limits());
+    const auto j = urdf.jacobian(q);
+    for (Eigen::Index k = 0; k < q.size(); ++k) {
+      Eigen::VectorXd qp = q, qm = q;
+      qp[k] += 1e-6;
+      qm[k] -= 1e-6;
+      const Eigen::Vector3d v = (urdf.end_effector(qp).translation() - urdf.end_effector(qm).translation()) / 2e-6;
+      CHECK((v - j.block<3, 1>(0, k)).norm() < 1e-8);
+    }
+  }
+  CHECK_THROWS_AS(UrdfArm::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), "root_link", "no_such_link"),
+                  std::invalid_argument);
+  CHECK_THROWS_AS(UrdfArm::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), "r_hand", "root_link"),
+                  std::invalid_argument);
 }

@@ -25,6 +25,31 @@
 
 namespace trigrasp {
 
+namespace detail {
+/// A URDF joint's origin (parent link frame to joint frame) as an isometry.
+inline Eigen::Isometry3d urdf_origin(const urdf::JointConstSharedPtr& j) {
+  const auto& o = j->parent_to_joint_origin_transform;
+  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+  t.linear() = Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z).normalized().toRotationMatrix();
+  t.translation() = Eigen::Vector3d(o.position.x, o.position.y, o.position.z);
+  return t;
+}
+/// Parses URDF text, throwing std::invalid_argument (naming `who` and `where`) on empty or invalid text.
+inline urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& who, const std::string& where) {
+  if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw std::invalid_argument(who + ": " + where + ": the URDF is empty");
+  urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
+  if (!model) throw std::invalid_argument(who + ": " + where + ": not a valid URDF (urdfdom could not parse it)");
+  return model;
+}
+inline std::string read_text_file(const std::string& path, const std::string& who) {
+  std::ifstream in(path);
+  if (!in) throw std::invalid_argument(who + ": cannot open '" + path + "'");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace detail
+
 struct UrdfHandOptions {
   std::string name = "urdf-hand";
   std::string palm_link;                  ///< the palm frame of the IK
@@ -60,18 +85,12 @@ class UrdfHand {
   using Joints = Eigen::VectorXd;
 
   static UrdfHand from_file(const std::string& path, const UrdfHandOptions& options) {
-    std::ifstream in(path);
-    if (!in) throw std::invalid_argument("trigrasp::UrdfHand: cannot open '" + path + "'");
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return from_string(ss.str(), options, path);
+    return from_string(detail::read_text_file(path, "trigrasp::UrdfHand"), options, path);
   }
 
   static UrdfHand from_string(const std::string& xml, const UrdfHandOptions& options, const std::string& where = "<string>") {
     auto fail = [&](const std::string& what) -> void { throw std::invalid_argument("trigrasp::UrdfHand: " + where + ": " + what); };
-    if (xml.find_first_not_of(" \t\r\n") == std::string::npos) fail("the URDF is empty");
-    const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
-    if (!model) fail("not a valid URDF (urdfdom could not parse it)");
+    const urdf::ModelInterfaceSharedPtr model = detail::parse_urdf(xml, "trigrasp::UrdfHand", where);
     if (!model->getLink(options.palm_link)) fail("no link named '" + options.palm_link + "' (palm_link)");
     detail::require_positive("UrdfHand", "fingertip_radius", options.fingertip_radius);
     detail::require_positive("UrdfHand", "max_triangle_area", options.max_triangle_area);
@@ -79,13 +98,6 @@ class UrdfHand {
 
     UrdfHand hand;
     hand.options_ = options;
-    auto origin_of = [](const urdf::JointConstSharedPtr& j) {
-      const auto& o = j->parent_to_joint_origin_transform;
-      Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-      t.linear() = Eigen::Quaterniond(o.rotation.w, o.rotation.x, o.rotation.y, o.rotation.z).normalized().toRotationMatrix();
-      t.translation() = Eigen::Vector3d(o.position.x, o.position.y, o.position.z);
-      return t;
-    };
     // The palm need not be the chains' root: it may hang rigidly (fixed joints) below it, as the
     // iCub's r_hand_dh_frame does beside the fingers. Its rigid ancestors, with the palm's pose in each.
     std::map<std::string, Eigen::Isometry3d> palm_in_ancestor;
@@ -94,7 +106,7 @@ class UrdfHand {
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       palm_in_ancestor[link->name] = pose;
       while (link->parent_joint && link->parent_joint->type == urdf::Joint::FIXED) {
-        pose = origin_of(link->parent_joint) * pose;
+        pose = detail::urdf_origin(link->parent_joint) * pose;
         link = model->getLink(link->parent_joint->parent_link_name);
         if (!link) break;
         palm_in_ancestor[link->name] = pose;
@@ -124,7 +136,7 @@ class UrdfHand {
       for (const auto& j : chain) {
         Joint joint;
         joint.name = j->name;
-        joint.origin = origin_of(j);
+        joint.origin = detail::urdf_origin(j);
         joint.kind = j->type == urdf::Joint::PRISMATIC ? Kind::Prismatic
                      : (j->type == urdf::Joint::REVOLUTE || j->type == urdf::Joint::CONTINUOUS) ? Kind::Revolute
                                                                                               : Kind::Fixed;

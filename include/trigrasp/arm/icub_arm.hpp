@@ -1,0 +1,139 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The iCub arm with its torso (iKin's iCubArm), left or right, 10 joints, standard DH:
+//   0 torso pitch, 1 torso roll, 2 torso yaw, 3 shoulder pitch, 4 shoulder roll, 5 shoulder yaw,
+//   6 elbow, 7 wrist pronosupination, 8 wrist pitch, 9 wrist yaw (radians).
+// Base: root (waist) frame, x backwards, y to the robot's right, z up. The end effector is the
+// hand frame of IcubHand (`r_hand_dh_frame`). The hardware version (1.0, iKin's default; 1.7; 2.0)
+// changes rows 7 and 9. iKin's shoulder and elbow cable constraints are linear_constraints()
+// (on by default; `with_cable_constraints = false` drops them).
+// Numbers: ../shared/reference/robot-kinematics.md (robotology/icub-main, BSD-3).
+#pragma once
+
+#include "../hand/hand_model.hpp"
+#include "../hand/icub_hand.hpp"
+#include "arm_model.hpp"
+
+#include <numbers>
+#include <utility>
+
+namespace trigrasp {
+
+enum class IcubArmVersion : std::uint8_t { V1, V1_7, V2 };
+
+template <Side S = Side::Right, IcubArmVersion V = IcubArmVersion::V1>
+class IcubArm {
+ public:
+  static constexpr int kJoints = 10;
+  using Joints = Eigen::Matrix<double, kJoints, 1>;
+
+  explicit IcubArm(bool with_cable_constraints = true) : cables_(with_cable_constraints) {
+    constexpr double pi = std::numbers::pi, deg = pi / 180.0;
+    const double d7 = V == IcubArmVersion::V1 ? 0.1373 : 0.1413;
+    const double d9 = V == IcubArmVersion::V2 ? 0.02598 : 0.016;
+    if constexpr (S == Side::Right) {
+      links_ = {{{0.032, 0, pi / 2, 0},
+                 {0, -0.0055, pi / 2, -pi / 2},
+                 {-0.0233647, -0.1433, pi / 2, -105 * deg},
+                 {0, -0.10774, pi / 2, -pi / 2},
+                 {0, 0, -pi / 2, -pi / 2},
+                 {-0.015, -0.15228, -pi / 2, -105 * deg},
+                 {0.015, 0, pi / 2, 0},
+                 {0, -d7, pi / 2, -pi / 2},
+                 {0, 0, pi / 2, pi / 2},
+                 {0.0625, d9, 0, pi}}};
+    } else {
+      links_ = {{{0.032, 0, pi / 2, 0},
+                 {0, -0.0055, pi / 2, -pi / 2},
+                 {0.0233647, -0.1433, -pi / 2, 105 * deg},
+                 {0, 0.10774, -pi / 2, pi / 2},
+                 {0, 0, pi / 2, -pi / 2},
+                 {0.015, 0.15228, -pi / 2, 75 * deg},
+                 {-0.015, 0, pi / 2, 0},
+                 {0, d7, pi / 2, -pi / 2},
+                 {0, 0, pi / 2, pi / 2},
+                 {0.0625, -d9, 0, 0}}};
+    }
+    base_.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
+    base_.translation().setZero();
+    lower_ << -22, -39, -59, -95.5, 0, -37, 5.5, -50, -65, -25;
+    upper_ << 84, 39, 59, 5, 160.8, 100, 106, 50, 10, 25;
+    lower_ *= deg;
+    upper_ *= deg;
+    rest_ << 0, 0, 0, -30, 30, 0, 45, 0, 0, 0;
+    rest_ *= deg;
+  }
+
+  std::string name() const {
+    return std::string("icub-arm-") + to_string(S) + (V == IcubArmVersion::V1 ? "-v1" : V == IcubArmVersion::V1_7 ? "-v1.7" : "-v2");
+  }
+  Joints lower_limits() const { return lower_; }
+  Joints upper_limits() const { return upper_; }
+  /// A comfortable posture (torso straight, elbow at 45 deg): the IK's first start.
+  Joints rest() const { return rest_; }
+
+  Eigen::Isometry3d end_effector(const Joints& q) const {
+    Eigen::Isometry3d t = base_;
+    for (int k = 0; k < kJoints; ++k) t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
+    return t;
+  }
+  /// Geometric Jacobian in the root frame: rows 0-2 linear, 3-5 angular.
+  Eigen::Matrix<double, 6, kJoints> jacobian(const Joints& q) const {
+    std::array<Eigen::Vector3d, kJoints> z, o;
+    Eigen::Isometry3d t = base_;
+    for (int k = 0; k < kJoints; ++k) {
+      z[static_cast<std::size_t>(k)] = t.linear().col(2);
+      o[static_cast<std::size_t>(k)] = t.translation();
+      t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
+    }
+    Eigen::Matrix<double, 6, kJoints> j;
+    for (int k = 0; k < kJoints; ++k) {
+      j.template block<3, 1>(0, k) = z[static_cast<std::size_t>(k)].cross(t.translation() - o[static_cast<std::size_t>(k)]);
+      j.template block<3, 1>(3, k) = z[static_cast<std::size_t>(k)];
+    }
+    return j;
+  }
+
+  /// iKin's shoulder and elbow constraints as A q <= b (radians; rows in the order of the
+  /// reference). Empty when constructed without them.
+  std::pair<Eigen::MatrixXd, Eigen::VectorXd> linear_constraints() const {
+    if (!cables_) return {Eigen::MatrixXd(0, kJoints), Eigen::VectorXd(0)};
+    constexpr double deg = std::numbers::pi / 180.0;
+    const double ms = (23.0 - 28.0) / (80.0 + 37.0);
+    const double ns = 28.0 * deg - ms * (-37.0 * deg);
+    const double me = (40.0 - 90.0) / (105.0 - 85.0);
+    const double ne = 90.0 * deg - me * 85.0 * deg;
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(9, kJoints);
+    Eigen::VectorXd b(9);
+    const int s0 = 3, s1 = 4, s2 = 5, el = 6, ps = 7;  // shoulder pitch, roll, yaw, elbow, wrist prosup
+    // 1.71 q3 - 1.71 q4 >= -347 deg
+    a(0, s0) = -1.71, a(0, s1) = 1.71, b[0] = 347 * deg;
+    // -366.57 deg <= 1.71 q3 - 1.71 q4 - 1.71 q5 <= 112.42 deg
+    a(1, s0) = 1.71, a(1, s1) = -1.71, a(1, s2) = -1.71, b[1] = 112.42 * deg;
+    a(2, s0) = -1.71, a(2, s1) = 1.71, a(2, s2) = 1.71, b[2] = 366.57 * deg;
+    // -66.6 deg <= q4 + q5 <= 213.3 deg
+    a(3, s1) = 1, a(3, s2) = 1, b[3] = 213.3 * deg;
+    a(4, s1) = -1, a(4, s2) = -1, b[4] = 66.6 * deg;
+    // q4 - ms q5 >= ns
+    a(5, s1) = -1, a(5, s2) = ms, b[5] = -ns;
+    // q4 <= 100 deg
+    a(6, s1) = 1, b[6] = 100 * deg;
+    // -me q6 + q7 <= ne ; me q6 + q7 >= -ne (q6 elbow, q7 wrist prosup): the prosup range
+    // narrows to +-37.5 deg with the elbow fully bent
+    a(7, el) = -me, a(7, ps) = 1, b[7] = ne;
+    a(8, el) = -me, a(8, ps) = -1, b[8] = ne;
+    return {a, b};
+  }
+
+ private:
+  std::array<DhLink, kJoints> links_{};
+  Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
+  Joints lower_, upper_, rest_;
+  bool cables_;
+};
+
+using IcubRightArm = IcubArm<Side::Right>;
+using IcubLeftArm = IcubArm<Side::Left>;
+
+}  // namespace trigrasp

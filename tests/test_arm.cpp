@@ -1,0 +1,124 @@
+// Arm models and arm IK: the Jacobian and the IK objective's gradient against central finite
+// differences; round trips (poses made by forward kinematics are reached, checked
+// independently); an unreachable pose says so; manipulability against singular values.
+#include <trigrasp/arm/icub_arm.hpp>
+#include <trigrasp/ik/arm_ik.hpp>
+
+#include <doctest/doctest.h>
+
+#include <Eigen/SVD>
+
+using namespace trigrasp;
+
+#define TRIGRASP_TEST_ARMS IcubArm<Side::Right>, IcubArm<Side::Left>, IcubArm<Side::Right, IcubArmVersion::V2>, \
+                           IcubArm<Side::Left, IcubArmVersion::V1_7>
+
+namespace {
+template <class A>
+typename ArmIk<A>::Joints random_feasible_joints(const A& arm, Rng& rng) {
+  const auto [a, b] = arm.linear_constraints();
+  for (;;) {
+    typename ArmIk<A>::Joints q;
+    for (int j = 0; j < A::kJoints; ++j)
+      q[j] = arm.lower_limits()[j] + (0.05 + 0.9 * rng.uniform()) * (arm.upper_limits()[j] - arm.lower_limits()[j]);
+    if (a.rows() == 0 || (a * q - b).maxCoeff() <= 0.0) return q;
+  }
+}
+}  // namespace
+
+TEST_CASE_TEMPLATE("arm Jacobian and arm IK gradient match central finite differences", A, TRIGRASP_TEST_ARMS) {
+  static_assert(ArmModel<A>);
+  const A arm;
+  Rng rng(8);
+  double worst_j = 0.0, worst_g = 0.0;
+  for (int trial = 0; trial < 30; ++trial) {
+    const auto q = random_feasible_joints(arm, rng);
+    const auto j = arm.jacobian(q);
+    const Eigen::Isometry3d t = arm.end_effector(q);
+    for (int k = 0; k < A::kJoints; ++k) {
+      auto qp = q, qm = q;
+      qp[k] += 1e-6;
+      qm[k] -= 1e-6;
+      const Eigen::Isometry3d tp = arm.end_effector(qp), tm = arm.end_effector(qm);
+      const Eigen::Vector3d v = (tp.translation() - tm.translation()) / 2e-6;
+      // Angular velocity: the rotation from minus to plus, in the root frame.
+      const Eigen::Vector3d w = detail::so3_log(tp.linear() * tm.linear().transpose()) / 2e-6;
+      worst_j = std::max({worst_j, (v - j.template block<3, 1>(0, k)).norm(), (w - j.template block<3, 1>(3, k)).norm()});
+    }
+    (void)t;
+    detail::ArmIkProblem<A> p;
+    p.arm = &arm;
+    p.n = A::kJoints;
+    p.rest = arm.rest();
+    p.target = arm.end_effector(random_feasible_joints(arm, rng));  // orientation error well away from 0
+    std::array<double, A::kJoints> x{}, g{};
+    for (int k = 0; k < A::kJoints; ++k) x[static_cast<std::size_t>(k)] = q[k];
+    p.objective(x.data(), g.data());
+    for (int k = 0; k < A::kJoints; ++k) {
+      auto xp = x, xm = x;
+      xp[static_cast<std::size_t>(k)] += 1e-6;
+      xm[static_cast<std::size_t>(k)] -= 1e-6;
+      const double fd = (p.objective(xp.data(), nullptr) - p.objective(xm.data(), nullptr)) / 2e-6;
+      worst_g = std::max(worst_g, std::abs(fd - g[static_cast<std::size_t>(k)]));
+    }
+  }
+  MESSAGE(arm.name() << ": worst Jacobian error " << worst_j << ", worst IK gradient error " << worst_g);
+  CHECK(worst_j < 1e-8);
+  CHECK(worst_g < 1e-7);
+}
+
+TEST_CASE_TEMPLATE("arm IK round trip: poses made by forward kinematics are reached, checked independently", A, TRIGRASP_TEST_ARMS) {
+  const A arm;
+  const ArmIk<A> ik(arm);
+  Rng rng(21);
+  int reached = 0;
+  const int trials = 100;
+  for (int trial = 0; trial < trials; ++trial) {
+    const Eigen::Isometry3d target = arm.end_effector(random_feasible_joints(arm, rng));
+    const auto s = ik.solve(target);
+    if (!s.reachable) continue;
+    ++reached;
+    const Eigen::Isometry3d got = arm.end_effector(s.joints);
+    CHECK((got.translation() - target.translation()).norm() <= 0.01);
+    CHECK(Eigen::AngleAxisd(got.linear() * target.linear().transpose()).angle() <= 0.05);
+    CHECK((s.joints.array() >= arm.lower_limits().array()).all());
+    CHECK((s.joints.array() <= arm.upper_limits().array()).all());
+    const auto [a, b] = arm.linear_constraints();
+    CHECK((a * s.joints - b).maxCoeff() <= 1e-6);
+    // Manipulability: the product of the Jacobian's singular values.
+    const Eigen::JacobiSVD<Eigen::MatrixXd> svd(arm.jacobian(s.joints));
+    CHECK(s.manipulability == doctest::Approx(svd.singularValues().prod()).epsilon(1e-9));
+  }
+  MESSAGE(arm.name() << ": reached " << reached << " of " << trials);
+  CHECK(reached >= 95);
+}
+
+TEST_CASE("arm IK: an unreachable pose is 'unreachable' with the distance, and bad input is an error") {
+  const ArmIk<IcubRightArm> ik;
+  Eigen::Isometry3d far = Eigen::Isometry3d::Identity();
+  far.translation() << -1.5, 0.3, 0.0;  // 1.5 m in front of the waist
+  const auto s = ik.solve(far);
+  CHECK_FALSE(s.reachable);
+  CHECK(s.manipulability == 0.0);
+  CHECK(s.position_error > 0.5);
+  CHECK(s.reason.find("unreachable") != std::string::npos);
+  Eigen::Isometry3d bad = Eigen::Isometry3d::Identity();
+  bad.translation().x() = std::nan("");
+  CHECK_THROWS_AS((void)ik.solve(bad), std::invalid_argument);
+  Eigen::Isometry3d scaled = Eigen::Isometry3d::Identity();
+  scaled.linear() *= 2.0;
+  CHECK_THROWS_AS((void)ik.solve(scaled), std::invalid_argument);
+  ArmIkOptions o;
+  o.position_tolerance = -1.0;
+  CHECK_THROWS_AS(ArmIk<IcubRightArm>(IcubRightArm{}, o), std::invalid_argument);
+}
+
+TEST_CASE("the joint-limit factor is 0 at a limit and grows toward the middle") {
+  const IcubRightArm arm;
+  const auto lo = arm.lower_limits(), hi = arm.upper_limits();
+  CHECK(joint_limit_factor(lo, lo, hi) == 0.0);
+  const IcubRightArm::Joints mid = (lo + hi) / 2;
+  const IcubRightArm::Joints near_lo = lo + 0.1 * (hi - lo);
+  CHECK(joint_limit_factor(mid, lo, hi) > joint_limit_factor(near_lo, lo, hi));
+  CHECK(joint_limit_factor(mid, lo, hi) == doctest::Approx(1.0 - std::exp(-10 * 0.25)));
+}
