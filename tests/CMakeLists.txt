@@ -13,6 +13,7 @@ add_executable(trigrasp_tests
   test_io_pcd.cpp
   test_hand.cpp
   test_arm.cpp
+  test_pipeline.cpp
   test_version.cpp)
 target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik doctest::doctest
   trigrasp_project_options)

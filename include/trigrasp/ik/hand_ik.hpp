@@ -36,6 +36,7 @@
 #include <limits>
 #include <numbers>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -383,13 +384,27 @@ class HandIk {
   /// Solves for one triplet (positions, outward unit normals; any frame) against the object's
   /// ellipsoid in the same frame. Throws std::invalid_argument on non-finite or non-unit input;
   /// a triplet the hand cannot take is a failed Solution with its reason.
-  Solution solve(const Triplet& contacts, const Ellipsoid& object) const {
+  Solution solve(const Triplet& contacts, const Ellipsoid& object) const { return solve(contacts, object, options_.time_budget); }
+
+  /// As above, with a time budget (seconds) for this call instead of the options'.
+  Solution solve(const Triplet& contacts, const Ellipsoid& object, double time_budget) const {
+    return solve_all(contacts, object, time_budget).front();
+  }
+
+  /// Every successful solution found (distinct starts or assignments, each a different palm
+  /// pose), by ascending cost; when none succeeded, the best failure alone. The planner offers
+  /// them to the arm in turn: the cheapest hand pose is not always one the arm can reach.
+  /// `palm_start` (optional, same frame): the first pass starts every assignment from this palm
+  /// pose instead of the rigid fit to the contacts (e.g. a pose the arm is known to reach).
+  std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
+                                  const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt) const {
+    detail::require_positive("HandIk::solve", "time_budget", time_budget);
     detail::check_contact_input(contacts);
     if (!object.centre.allFinite() || !object.inverse_shape.allFinite())
       detail::throw_invalid("HandIk::solve", "object", "non-finite", "the ellipsoid must be finite");
     const auto start_time = std::chrono::steady_clock::now();
     const auto deadline = start_time + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                           std::chrono::duration<double>(options_.time_budget));
+                                           std::chrono::duration<double>(time_budget));
     Rng rng(options_.seed);
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
     const int nq = static_cast<int>(lo.size());
@@ -402,6 +417,7 @@ class HandIk {
     } while (options_.all_assignments && std::next_permutation(perm.begin(), perm.end()));
 
     Solution best;
+    std::vector<Solution> successes;
     int evaluations = 0, starts_run = 0, pruned = 0;
     std::vector<std::array<int, 3>> admitted;
     for (const auto& assignment : assignments) {
@@ -437,7 +453,7 @@ class HandIk {
         problem.target[f] = c.position + hand_.fingertip_radius() * c.normal;
         tip_positions[f] = tips0[f].position;
       }
-      const Eigen::Isometry3d fit = detail::rigid_fit(tip_positions, problem.target);
+      const Eigen::Isometry3d fit = pass == 0 && palm_start ? *palm_start : detail::rigid_fit(tip_positions, problem.target);
       problem.r0 = fit.linear();
       const auto nv = static_cast<std::size_t>(problem.variables());
       st.x.resize(nv);
@@ -511,6 +527,7 @@ class HandIk {
         if (!screen || (k < static_cast<std::size_t>(options_.screened_keep) && !finished)) {
           if (std::chrono::steady_clock::now() < deadline) optimise(st, options_.max_evaluations);
         }
+        if (st.judged.success()) successes.push_back(st.judged);
         if (better(st.judged, best)) best = st.judged;
       }
     }
@@ -531,7 +548,14 @@ class HandIk {
                        std::to_string(std::max({spans_[0].second, spans_[1].second, spans_[2].second}) * 1e3) + " mm)";
       }
     }
-    return best;
+    if (successes.empty()) return {best};
+    std::stable_sort(successes.begin(), successes.end(), [](const Solution& a, const Solution& b) { return a.cost < b.cost; });
+    for (auto& s : successes) {
+      s.evaluations = best.evaluations;
+      s.starts_run = best.starts_run;
+      s.seconds = best.seconds;
+    }
+    return successes;
   }
 
  private:
@@ -589,7 +613,7 @@ class HandIk {
     Rng rng(12345);
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
     for (auto& s : spans_) s = {std::numeric_limits<double>::infinity(), 0.0};
-    for (int k = 0; k < 4096; ++k) {
+    for (int k = 0; k < 1024; ++k) {
       Joints q(lo.size());
       for (int j = 0; j < static_cast<int>(lo.size()); ++j) {
         const double u = k < 2 ? double(k) : rng.uniform();  // both limit corners, then random

@@ -1,0 +1,475 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The planner (paper Fig. 1): cloud in, ranked grasps out.
+//   1. voxel sampling of the cloud (leaf `voxel_leaf`);
+//   2. normals at the sampled points only, each by PCA over its neighbourhood in the full cloud
+//      (radius `normal_radius`), oriented toward the viewpoint: the answer is the one computing
+//      every normal would give, for a few hundred PCAs instead of thousands;
+//   3. the triplet search, one run per shape (in parallel, each with its own seed);
+//   4. hand IK for every candidate triplet with every manipulator (hand + arm, e.g. the iCub's
+//      right and left: with the paper's settings, 4 shapes x 1 triplet x 2 hands = 8 solutions);
+//   5. arm IK to each palm pose, and the manipulability there;
+//   6. the ranked grasps, with the reason and the stage when there are none.
+// Ranking (independent of thread timing): grasps whose hand IK succeeded and whose palm pose the
+// arm reaches come first, by hand IK cost (sum_i 1 + z_i . n_i); costs within `cost_tie` of the
+// best count as equal, and among those the highest manipulability comes first; remaining ties by
+// candidate order (shape, then search rank) and manipulator order.
+// Frames: the cloud is in the frame whose pose in the robot's root frame is `cloud_to_root`
+// (identity: the cloud is in the root frame); the viewpoint is in the cloud's frame. Everything
+// returned is in the root frame. Units: metres, radians, seconds.
+// Thread safety: plan() has no shared state; several calls may run at once.
+// Link trigrasp::ik (NLopt).
+#pragma once
+
+#include "arm/arm_model.hpp"
+#include "arm/icub_arm.hpp"
+#include "cloud/kdtree.hpp"
+#include "costs.hpp"
+#include "detail/parallel.hpp"
+#include "force_closure.hpp"
+#include "hand/hand_model.hpp"
+#include "hand/icub_hand.hpp"
+#include "ik/arm_ik.hpp"
+#include "ik/hand_ik.hpp"
+#include "normals.hpp"
+#include "sampling.hpp"
+#include "search/contact_set.hpp"
+#include "search/dpso.hpp"
+#include "search/shapes.hpp"
+
+#include <functional>
+#include <optional>
+#include <tuple>
+
+namespace trigrasp {
+
+/// A hand on an arm. `palm_in_end_effector`: the hand's palm frame in the arm's end-effector
+/// frame (identity for the iCub, whose arm ends at the hand frame).
+template <class Hand, class Arm>
+struct Manipulator {
+  std::string label;
+  Hand hand = Hand();
+  Arm arm = Arm();
+  Eigen::Isometry3d palm_in_end_effector = Eigen::Isometry3d::Identity();
+};
+
+/// A hand without an arm model (a Barrett hand on an arm of your own, a researcher comparing
+/// hands): the arm stage is skipped, every palm pose counts as reachable, manipulability 1.
+struct NoArm {};
+
+/// The iCub's right and left hand and arm (arm hardware version V).
+template <IcubArmVersion V = IcubArmVersion::V1>
+auto icub_manipulators() {
+  return std::make_tuple(
+      Manipulator<IcubRightHand, IcubArm<Side::Right, V>>{"right", IcubRightHand{}, IcubArm<Side::Right, V>{}, Eigen::Isometry3d::Identity()},
+      Manipulator<IcubLeftHand, IcubArm<Side::Left, V>>{"left", IcubLeftHand{}, IcubArm<Side::Left, V>{}, Eigen::Isometry3d::Identity()});
+}
+
+struct PlanOptions {
+  Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
+  double normal_radius = kIcubFingertipRadius;  ///< metres: PCA neighbourhood (the fingertip)
+  int normal_min_neighbours = 5;
+  double voxel_leaf = 0.01;                     ///< metres
+  double mu = 0.6;                              ///< friction coefficient
+  double shape_weight = 1.0;                    ///< w in d + w s
+  std::vector<int> shapes;                      ///< desired shapes to search; empty: those the hands realise
+  std::size_t triplets_per_shape = 1;           ///< K
+  std::uint64_t seed = 1;
+  double time_budget = 1.0;                     ///< seconds, whole plan; the best so far when it runs out
+  double search_fraction = 0.5;                 ///< of the budget left after normals, for the search
+  unsigned threads = 0;                         ///< search and IK workers (0: hardware)
+  double cost_tie = 0.05;                       ///< hand IK costs this close count as equal (then manipulability)
+  double max_extent = 3.0;                      ///< metres: a larger cloud is refused (millimetres?)
+  DpsoParameters swarm{};
+  HandIkOptions hand_ik{};
+  ArmIkOptions arm_ik{};
+  /// Optional grasp quality (e.g. the Ferrari-Canny epsilon of trigrasp/quality.hpp), root frame.
+  std::function<double(const Triplet&, double mu)> quality;
+
+  void validate() const {
+    const char* w = "PlanOptions";
+    if (!cloud_to_root.matrix().allFinite() || std::abs(cloud_to_root.linear().determinant() - 1.0) > 1e-6)
+      detail::throw_invalid(w, "cloud_to_root", "non-rigid", "must be a finite rigid transform");
+    if (!viewpoint.allFinite()) detail::throw_invalid(w, "viewpoint", "non-finite", "must be finite");
+    detail::require_positive(w, "normal_radius", normal_radius);
+    if (normal_min_neighbours < 3) detail::throw_invalid(w, "normal_min_neighbours", normal_min_neighbours, "must be at least 3");
+    detail::require_positive(w, "voxel_leaf", voxel_leaf);
+    detail::require_positive(w, "mu", mu);
+    detail::require_non_negative(w, "shape_weight", shape_weight);
+    for (int s : shapes) {
+      if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
+    }
+    if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
+    detail::require_positive(w, "time_budget", time_budget);
+    if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
+    detail::require_non_negative(w, "cost_tie", cost_tie);
+    detail::require_positive(w, "max_extent", max_extent);
+    swarm.validate();
+    hand_ik.validate();
+    arm_ik.validate();
+  }
+};
+
+/// One planned grasp, root frame.
+struct Grasp {
+  std::array<Contact, 3> contacts{};             ///< positions and outward normals
+  std::array<std::size_t, 3> cloud_indices{};    ///< of the contacts in the caller's cloud
+  int desired_shape = 0;                         ///< the search run that found it
+  int shape = 0;                                 ///< counter-overlapping pairs it has
+  double size_cost = 0.0, shape_cost = 0.0, search_cost = 0.0;
+  double force_closure_margin = 0.0;             ///< radians of friction angle to spare
+  std::optional<double> quality;                 ///< when PlanOptions::quality is set
+  std::size_t manipulator = 0;                   ///< index in the manipulators given
+  std::string manipulator_label, hand_name, arm_name;
+  Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd hand_joints, hand_kinematic_joints;  ///< radians: actuated, and after coupling
+  std::array<int, 3> contact_of_finger{0, 1, 2};
+  std::array<Eigen::Vector3d, 3> pad_positions{};      ///< fingertip pad centres, root frame
+  std::array<double, 3> position_error{};              ///< metres, pad centre to target
+  std::array<double, 3> force_normal_angle{};          ///< radians, pi is ideal
+  double hand_ik_cost = 0.0;
+  bool hand_ik_success = false;
+  std::string hand_ik_reason;
+  Eigen::VectorXd arm_joints;                          ///< radians (empty without an arm)
+  bool reachable = false;
+  double arm_position_error = 0.0, arm_orientation_error = 0.0;
+  double manipulability = 0.0;
+  std::string arm_reason;
+
+  bool usable() const { return hand_ik_success && reachable; }
+};
+
+enum class PlanStage : std::uint8_t { None, Sampling, Normals, Search, HandIk, ArmIk };
+
+inline const char* to_string(PlanStage s) {
+  switch (s) {
+    case PlanStage::None: return "none";
+    case PlanStage::Sampling: return "sampling";
+    case PlanStage::Normals: return "normals";
+    case PlanStage::Search: return "search";
+    case PlanStage::HandIk: return "hand IK";
+    case PlanStage::ArmIk: return "arm IK";
+  }
+  return "unknown";
+}
+
+struct PlanTimes {
+  double sampling = 0, normals = 0, search = 0, hand_ik = 0, arm_ik = 0, total = 0;  ///< seconds
+};
+
+struct PlanResult {
+  std::vector<Grasp> grasps;    ///< usable grasps first, in the ranking order; then the others (for diagnosis)
+  PlanTimes seconds;
+  PlanStage failed_stage = PlanStage::None;  ///< where it stopped when no grasp is usable
+  std::string reason;                        ///< why no grasp is usable (empty when one is)
+  bool deadline_hit = false;
+  std::size_t cloud_points = 0, finite_points = 0, sampled_points = 0, contacts = 0;
+  std::vector<SearchResult> searches;        ///< one per desired shape
+
+  bool found() const { return !grasps.empty() && grasps.front().usable(); }
+  const Grasp& best() const { return grasps.front(); }
+};
+
+namespace detail {
+
+template <class M>
+concept HasArm = !std::is_same_v<decltype(std::declval<M>().arm), NoArm>;
+
+/// The object's ellipsoid from the cloud's finite points (root frame), regularised by (1 mm)^2
+/// so that a flat patch still gives one.
+template <class Cloud>
+Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  std::size_t n = 0;
+  const std::size_t size = cloud_size(cloud);
+  for (std::size_t i = 0; i < size; ++i) {
+    if (cloud_point_finite(cloud, i)) {
+      mean += to_root * cloud_point(cloud, i);
+      ++n;
+    }
+  }
+  mean /= static_cast<double>(n);
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < size; ++i) {
+    if (cloud_point_finite(cloud, i)) {
+      const Eigen::Vector3d d = to_root * cloud_point(cloud, i) - mean;
+      cov += d * d.transpose();
+    }
+  }
+  cov /= static_cast<double>(n);
+  cov += Eigen::Matrix3d::Identity() * 1e-6;
+  return Ellipsoid::from_covariance(mean, cov);
+}
+
+}  // namespace detail
+
+/// Plans grasps on `cloud` (any PointCloud) with the given manipulators. Throws
+/// std::invalid_argument on bad options or an unusable cloud (empty, non-finite only, an extent
+/// beyond max_extent) before any work; "no grasp" is a result with a stage and a reason.
+template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class Cloud, class... Manipulators>
+PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
+                     const Searcher& searcher = Searcher{}) {
+  require_point_cloud<Cloud>();
+  static_assert(sizeof...(Manipulators) >= 1, "trigrasp::plan needs at least one manipulator");
+  options.validate();
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
+  auto since = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
+  auto remaining = [&] { return std::chrono::duration<double>(deadline - Clock::now()).count(); };
+
+  PlanResult result;
+  result.cloud_points = cloud_size(cloud);
+  // Input checks, before any work.
+  Eigen::AlignedBox3d box;
+  for (std::size_t i = 0; i < result.cloud_points; ++i) {
+    if (cloud_point_finite(cloud, i)) {
+      box.extend(cloud_point(cloud, i));
+      ++result.finite_points;
+    }
+  }
+  if (result.finite_points < 3) detail::throw_invalid("plan", "cloud", result.finite_points, "needs at least 3 finite points");
+  const double extent = box.diagonal().norm();
+  if (extent > options.max_extent) {
+    detail::throw_invalid("plan", "cloud extent (m)", extent,
+                          "exceeds max_extent: trigrasp expects metres (is the cloud in millimetres?)");
+  }
+
+  // 1. Sampling.
+  auto t = Clock::now();
+  const VoxelSample sample = voxel_sample(cloud, options.voxel_leaf);
+  result.sampled_points = sample.size();
+  result.seconds.sampling = since(t);
+
+  // 2. Normals at the sampled points, from the full cloud.
+  t = Clock::now();
+  const KdTree tree(cloud);
+  NormalOptions no;
+  no.radius = options.normal_radius;
+  no.viewpoint = options.viewpoint;
+  no.min_neighbours = options.normal_min_neighbours;
+  no.threads = options.threads;
+  const Normals normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+  const ContactSet in_cloud_frame = ContactSet::from_sample(cloud, sample, normals);
+  std::vector<Contact> in_root;
+  std::vector<PointIndex> index;
+  in_root.reserve(in_cloud_frame.size());
+  for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
+    const Contact& c = in_cloud_frame[k];
+    in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
+    index.push_back(in_cloud_frame.cloud_index(k));
+  }
+  const ContactSet contacts(std::move(in_root), std::move(index));
+  result.contacts = contacts.size();
+  result.seconds.normals = since(t);
+
+  auto finish = [&](PlanStage stage, std::string reason) {
+    result.failed_stage = stage;
+    result.reason = std::move(reason);
+    result.seconds.total = since(t0);
+    return result;
+  };
+  if (contacts.size() < 3) {
+    return finish(PlanStage::Normals, "fewer than 3 sampled points with a valid normal (" + std::to_string(contacts.size()) + " of " +
+                                          std::to_string(sample.size()) + "); the cloud is too sparse for a " +
+                                          std::to_string(options.normal_radius * 1e3) + " mm normal radius");
+  }
+
+  // 3. The search, one run per shape.
+  t = Clock::now();
+  const auto& first_hand = std::get<0>(manipulators).hand;
+  std::vector<int> shapes = options.shapes;
+  if (shapes.empty()) {
+    for (int m = 0; m <= 3; ++m) {
+      const bool any = std::apply([&](const auto&... man) { return (man.hand.can_realise(m) || ...); }, manipulators);
+      if (any) shapes.push_back(m);
+    }
+  }
+  GraspObjective<SizeCost, ShapeCost> objective;
+  objective.mu = options.mu;
+  objective.weight = options.shape_weight;
+  if constexpr (requires { objective.size_cost.a_max; }) objective.size_cost.a_max = first_hand.max_triangle_area();
+  objective.spacing = first_hand.spacing();
+  SearchOptions so;
+  so.seed = options.seed;
+  so.keep = options.triplets_per_shape;
+  so.time_budget = std::max(1e-4, remaining() * options.search_fraction);
+  Searcher configured = searcher;
+  if constexpr (std::is_same_v<Searcher, Dpso>) configured.parameters = options.swarm;
+  result.searches = search_shapes(configured, contacts, objective, shapes, so, options.threads == 0 ? 0 : options.threads);
+  result.seconds.search = since(t);
+  struct Candidate {
+    std::array<PointIndex, 3> indices;
+    int desired_shape;
+    TripletEvaluation evaluation;
+  };
+  std::vector<Candidate> candidates;
+  for (const auto& r : result.searches) {
+    for (const auto& s : r.best) candidates.push_back({s.indices, r.desired_shape, s.evaluation});
+    if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
+  }
+  if (candidates.empty()) {
+    std::string why = "no force-closure triplet within the hand's spacing:";
+    for (const auto& r : result.searches) why += " shape " + std::to_string(r.desired_shape) + ": " + r.reason() + ";";
+    return finish(PlanStage::Search, why);
+  }
+
+  // 4 and 5. Hand IK for every candidate and manipulator, then arm IK; tasks in a fixed order,
+  // each independent, so the result does not depend on the threads.
+  const Ellipsoid object = detail::cloud_ellipsoid(cloud, options.cloud_to_root);
+  constexpr std::size_t kManipulators = sizeof...(Manipulators);
+  const std::size_t tasks = candidates.size() * kManipulators;
+  std::vector<std::optional<Grasp>> solved(tasks);
+  std::vector<double> hand_seconds(tasks, 0.0), arm_seconds(tasks, 0.0);
+  // One hand IK solver per manipulator (each measures its hand's reach once).
+  const auto hand_iks = std::apply(
+      [&](const auto&... man) { return std::make_tuple(HandIk<std::decay_t<decltype(man.hand)>>(man.hand, options.hand_ik)...); },
+      manipulators);
+  // One task: hand IK of one candidate with one manipulator, then its arm IK.
+  auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task) {
+    using M = std::decay_t<decltype(man)>;
+    const Triplet triplet = contacts.triplet(cand.indices);
+    const auto th = Clock::now();
+    const auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left));
+    hand_seconds[task] = since(th);
+    Grasp g;
+    for (std::size_t f = 0; f < 3; ++f) {
+      g.contacts[f] = triplet[f];
+      g.cloud_indices[f] = contacts.cloud_index(cand.indices[f]);
+    }
+    g.desired_shape = cand.desired_shape;
+    g.shape = cand.evaluation.shape;
+    g.size_cost = cand.evaluation.size_cost;
+    g.shape_cost = cand.evaluation.shape_cost;
+    g.search_cost = cand.evaluation.cost;
+    g.force_closure_margin = force_closure_margin(triplet, options.mu, 1e-6);
+    if (options.quality) g.quality = options.quality(triplet, options.mu);
+    g.manipulator = m;
+    g.manipulator_label = man.label;
+    g.hand_name = man.hand.name();
+    auto take_hand = [&](const auto& h) {
+      g.palm_in_root = h.palm;
+      g.hand_joints = h.joints;
+      g.hand_kinematic_joints = h.kinematic_joints;
+      g.contact_of_finger = h.contact_of_finger;
+      g.pad_positions = h.pad_positions;
+      g.position_error = h.position_error;
+      g.force_normal_angle = h.force_normal_angle;
+      g.hand_ik_cost = h.cost;
+      g.hand_ik_success = h.success();
+      g.hand_ik_reason = h.reason;
+    };
+    take_hand(hand_solutions.front());
+    if constexpr (detail::HasArm<M>) {
+      g.arm_name = man.arm.name();
+      // The hand's solutions in order of cost: the first the arm reaches is the grasp; when the
+      // arm reaches none, the cheapest is kept with the arm's closest approach.
+      const auto ta = Clock::now();
+      bool have_arm = false;
+      auto offer_to_arm = [&](const auto& solutions) {
+        for (const auto& h : solutions) {
+          if (!h.success()) break;
+        const double arm_left = remaining();
+        if (arm_left <= 0.0) {
+          if (!have_arm) g.arm_reason = "the time budget ran out before the arm IK";
+          return false;
+        }
+        ArmIkOptions ao = options.arm_ik;
+        ao.time_budget = std::min(ao.time_budget, arm_left);
+        const ArmIk<std::decay_t<decltype(man.arm)>> arm_ik(man.arm, ao);
+        const auto a = arm_ik.solve(h.palm * man.palm_in_end_effector.inverse());
+        if (!have_arm || a.reachable) {
+          take_hand(h);
+          g.arm_joints = a.joints;
+          g.reachable = a.reachable;
+          g.arm_position_error = a.position_error;
+          g.arm_orientation_error = a.orientation_error;
+          g.manipulability = a.manipulability;
+          g.arm_reason = a.reason;
+          have_arm = true;
+        }
+        if (a.reachable) return true;
+        }
+        return false;
+      };
+      const bool reached = offer_to_arm(hand_solutions);
+      // None reachable: restart the hand IK from the pose the arm came closest to, once, and
+      // offer what it finds. The hand's cheapest pose is often on the far side of the object.
+      if (!reached && have_arm && g.hand_ik_success && remaining() > 0.0) {
+        const Eigen::Isometry3d closest = man.arm.end_effector(g.arm_joints) * man.palm_in_end_effector;
+        const auto th2 = Clock::now();
+        const auto again = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())), closest);
+        const double rehand = since(th2);
+        hand_seconds[task] += rehand;
+        arm_seconds[task] -= rehand;
+        offer_to_arm(again);
+      }
+      arm_seconds[task] += since(ta);
+    } else {
+      g.reachable = g.hand_ik_success;
+      g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
+      g.arm_name = "none";
+    }
+    solved[task] = std::move(g);
+  };
+  {
+    const unsigned workers = detail::resolve_threads(options.threads);
+    detail::parallel_for_chunks(tasks, workers, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t task = begin; task < end; ++task) {
+        const std::size_t c = task / kManipulators, m = task % kManipulators;
+        const double left = remaining();
+        if (left <= 0.0) continue;
+        [&]<std::size_t... I>(std::index_sequence<I...>) {
+          ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task) : void()), ...);
+        }(std::index_sequence_for<Manipulators...>{});
+      }
+    });
+  }
+  for (std::size_t task = 0; task < tasks; ++task) {
+    result.seconds.hand_ik += hand_seconds[task];
+    result.seconds.arm_ik += arm_seconds[task];
+    if (solved[task]) result.grasps.push_back(std::move(*solved[task]));
+    else result.deadline_hit = true;
+  }
+
+  // 6. Ranking.
+  std::stable_sort(result.grasps.begin(), result.grasps.end(), [](const Grasp& a, const Grasp& b) {
+    if (a.usable() != b.usable()) return a.usable();
+    if (a.hand_ik_success != b.hand_ik_success) return a.hand_ik_success;
+    return a.hand_ik_cost < b.hand_ik_cost;
+  });
+  std::size_t usable = 0;
+  while (usable < result.grasps.size() && result.grasps[usable].usable()) ++usable;
+  if (usable > 1) {
+    const double tie = result.grasps[0].hand_ik_cost + options.cost_tie;
+    std::size_t band = 0;
+    while (band < usable && result.grasps[band].hand_ik_cost <= tie) ++band;
+    std::stable_sort(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
+                     [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
+  }
+  result.seconds.total = since(t0);
+  if (usable == 0) {
+    const bool any_hand = std::any_of(result.grasps.begin(), result.grasps.end(), [](const Grasp& g) { return g.hand_ik_success; });
+    if (result.grasps.empty()) return finish(PlanStage::HandIk, "the time budget ran out before any hand IK finished");
+    if (!any_hand) return finish(PlanStage::HandIk, "hand IK failed for every candidate: " + result.grasps.front().hand_ik_reason);
+    std::string why = "unreachable: the arm reaches none of the palm poses the hand IK found";
+    for (const auto& g : result.grasps) {
+      if (g.hand_ik_success) {
+        why += " (" + g.manipulator_label + ": " + g.arm_reason + ")";
+        break;
+      }
+    }
+    return finish(PlanStage::ArmIk, why);
+  }
+  return result;
+}
+
+/// plan_with for the iCub's two hands and arms.
+template <class Cloud>
+PlanResult plan(const Cloud& cloud, const PlanOptions& options = {}) {
+  return plan_with(cloud, options, icub_manipulators());
+}
+
+}  // namespace trigrasp

@@ -1,0 +1,219 @@
+// The planner end to end on single views of analytic objects in front of the iCub. Every grasp
+// returned is checked independently of the planner: the contacts lie on the true surface and are
+// force closure by the wrench-space LP (not the exact test the search used); forward kinematics of
+// the returned hand joints at the returned palm pose puts each pad on its contact, pushing into
+// it; the joints respect their limits; the arm's forward kinematics reaches the palm pose.
+#include <trigrasp/pipeline.hpp>
+#include <trigrasp/sensor/single_view.hpp>
+#include <trigrasp/wrench_space.hpp>
+
+#include <doctest/doctest.h>
+
+#include <thread>
+
+using namespace trigrasp;
+
+namespace {
+
+const Eigen::Vector3d kObject(-0.3, 0.0, -0.05);  // root frame: 30 cm in front of the waist
+
+struct Scene {
+  std::string name;
+  sensor::Shape shape;
+  double mu;
+  std::function<double(const Eigen::Vector3d&)> surface_distance;
+};
+
+std::vector<Scene> scenes() {
+  sensor::Box box;
+  box.centre = kObject;
+  box.rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  box.half_extents = {0.025, 0.03, 0.04};
+  sensor::Cylinder can;
+  can.base = kObject - Eigen::Vector3d(0, 0, 0.05);
+  can.radius = 0.03;
+  can.height = 0.1;
+  return {
+      {"sphere", sensor::Sphere{kObject, 0.035}, 0.6, [](const Eigen::Vector3d& p) { return std::abs((p - kObject).norm() - 0.035); }},
+      // A single view of a box shows faces at right angles: at mu = 0.6 no triplet on them is
+      // force closure, so the box is planned with the authors' cone (0.8 rad, mu = 1.03).
+      {"box", box, std::tan(0.8),
+       [box](const Eigen::Vector3d& p) {
+         const Eigen::Vector3d l = box.rotation.transpose() * (p - box.centre);
+         const Eigen::Vector3d d = l.cwiseAbs() - box.half_extents;
+         const double outside = d.cwiseMax(0.0).norm();
+         return outside > 0.0 ? outside : -d.maxCoeff();
+       }},
+      {"cylinder", can, 0.6,
+       [can](const Eigen::Vector3d& p) {
+         const Eigen::Vector3d l = p - can.base;
+         const double radial = std::abs(std::hypot(l.x(), l.y()) - can.radius);
+         const double cap = std::min(std::abs(l.z()), std::abs(l.z() - can.height));
+         return std::min(radial, std::hypot(l.x(), l.y()) <= can.radius ? cap : 1.0);
+       }},
+  };
+}
+
+sensor::View view_of(const sensor::Shape& shape, const Eigen::Vector3d& at = kObject) {
+  return sensor::render({shape}, sensor::icub_eyes_looking_at(at), sensor::NoiseModel{}, 3);
+}
+
+PlanOptions options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
+  PlanOptions o;
+  o.viewpoint = sensor::icub_eyes_looking_at(at).position;
+  o.mu = s.mu;
+  return o;
+}
+
+template <class Hand, class Arm>
+void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOptions& o, const sensor::View& view,
+                 const Scene& scene) {
+  Triplet t;
+  for (std::size_t f = 0; f < 3; ++f) {
+    t[f] = g.contacts[f];
+    CHECK((g.contacts[f].position - view.points[g.cloud_indices[f]]).norm() < 1e-12);  // a cloud point
+    CHECK(scene.surface_distance(g.contacts[f].position) < 2e-3);                      // on the true surface
+  }
+  // Force closure by the wrench-space LP with pyramids circumscribing the true cones (64 edges,
+  // mu / cos(pi / 64)): a necessary condition the exact test must not contradict. (An inscribed
+  // pyramid would be sufficient only: it misses triplets near the boundary, as the box's are.)
+  CHECK(wrench_space_force_closure(t, o.mu / std::cos(std::numbers::pi / 64), 64));
+  CHECK(g.force_closure_margin > 0.0);
+  const typename HandIk<Hand>::Joints q = g.hand_joints;
+  CHECK((q.array() >= hand.lower_limits().array() - 1e-9).all());
+  CHECK((q.array() <= hand.upper_limits().array() + 1e-9).all());
+  const auto tips = hand.fingertips(q);
+  for (std::size_t f = 0; f < 3; ++f) {
+    const Contact& c = g.contacts[static_cast<std::size_t>(g.contact_of_finger[f])];
+    CHECK((g.palm_in_root * tips[f].position - (c.position + hand.fingertip_radius() * c.normal)).norm() < 1e-3);
+    CHECK((g.palm_in_root.linear() * tips[f].push).dot(c.normal) < 0.0);
+  }
+  const typename ArmIk<Arm>::Joints a = g.arm_joints;
+  CHECK((a.array() >= arm.lower_limits().array() - 1e-9).all());
+  CHECK((a.array() <= arm.upper_limits().array() + 1e-9).all());
+  const Eigen::Isometry3d reached = arm.end_effector(a);
+  CHECK((reached.translation() - g.palm_in_root.translation()).norm() <= o.arm_ik.position_tolerance + 1e-9);
+  CHECK(Eigen::AngleAxisd(reached.linear() * g.palm_in_root.linear().transpose()).angle() <= o.arm_ik.orientation_tolerance + 1e-9);
+  CHECK(g.manipulability > 0.0);
+}
+
+void check_best(const PlanResult& r, const PlanOptions& o, const sensor::View& view, const Scene& scene) {
+  REQUIRE(r.found());
+  const Grasp& g = r.best();
+  if (g.manipulator == 0) check_grasp(g, IcubRightHand{}, IcubRightArm{}, o, view, scene);
+  else check_grasp(g, IcubLeftHand{}, IcubLeftArm{}, o, view, scene);
+}
+
+bool same_grasp(const Grasp& a, const Grasp& b) {
+  return a.cloud_indices == b.cloud_indices && a.manipulator == b.manipulator && a.palm_in_root.matrix() == b.palm_in_root.matrix() &&
+         a.hand_joints == b.hand_joints && a.arm_joints == b.arm_joints;
+}
+
+}  // namespace
+
+TEST_CASE("plan: a grasp on single views of a sphere, a box and a cylinder, confirmed independently") {
+  for (const auto& scene : scenes()) {
+    CAPTURE(scene.name);
+    const auto view = view_of(scene.shape);
+    const PlanOptions o = options_for(scene);
+    const PlanResult r = plan(view.points, o);
+    MESSAGE(scene.name << ": " << (r.found() ? "grasp with the " + r.best().manipulator_label + " hand" : "none: " + r.reason) << ", "
+                       << view.points.size() << " points, " << r.contacts << " contacts, " << r.seconds.total * 1e3 << " ms");
+    check_best(r, o, view, scene);
+    for (const auto& g : r.grasps) {
+      if (!g.usable()) continue;
+      if (g.manipulator == 0) check_grasp(g, IcubRightHand{}, IcubRightArm{}, o, view, scene);
+      else check_grasp(g, IcubLeftHand{}, IcubLeftArm{}, o, view, scene);
+    }
+  }
+}
+
+TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, and four plans at once agree with one") {
+  const Scene scene = scenes()[2];
+  const auto view = view_of(scene.shape);
+  PlanOptions o = options_for(scene);
+  o.time_budget = 30.0;  // no deadline may cut a run short here
+  o.threads = 1;
+  const PlanResult one = plan(view.points, o);
+  REQUIRE(one.found());
+  o.threads = 3;
+  CHECK(same_grasp(plan(view.points, o).best(), one.best()));
+  o.threads = 1;
+  std::vector<PlanResult> parallel(4);
+  std::vector<std::thread> pool;
+  for (auto& r : parallel) pool.emplace_back([&] { r = plan(view.points, o); });
+  for (auto& t : pool) t.join();
+  for (const auto& r : parallel) {
+    REQUIRE(r.found());
+    CHECK(same_grasp(r.best(), one.best()));
+  }
+}
+
+TEST_CASE("plan: a cloud in the camera frame, with the camera's pose, plans in the root frame") {
+  const Scene scene = scenes()[0];
+  const auto view = view_of(scene.shape);
+  const auto camera = sensor::icub_eyes_looking_at(kObject);
+  Eigen::Isometry3d camera_in_root = Eigen::Isometry3d::Identity();
+  camera_in_root.linear() = camera.rotation;
+  camera_in_root.translation() = camera.position;
+  std::vector<Eigen::Vector3f> in_camera;
+  for (const auto& p : view.points) in_camera.push_back((camera_in_root.inverse() * p).cast<float>());
+  PlanOptions o = options_for(scene);
+  o.cloud_to_root = camera_in_root;
+  o.viewpoint = Eigen::Vector3d::Zero();  // the camera, in its own frame
+  const PlanResult r = plan(in_camera, o);
+  REQUIRE(r.found());
+  for (const auto& c : r.best().contacts) CHECK(scene.surface_distance(c.position) < 2e-3);
+}
+
+TEST_CASE("plan: no grasp is a result with a stage and a reason") {
+  SUBCASE("out of reach: 1.2 m in front of the robot") {
+    const Eigen::Vector3d far(-1.2, 0.0, 0.0);
+    const auto view = view_of(sensor::Sphere{far, 0.035}, far);
+    PlanOptions o;
+    o.viewpoint = sensor::icub_eyes_looking_at(far).position;
+    const PlanResult r = plan(view.points, o);
+    CHECK_FALSE(r.found());
+    CHECK(r.failed_stage == PlanStage::ArmIk);
+    CHECK(r.reason.find("unreachable") != std::string::npos);
+    MESSAGE(r.reason);
+  }
+  SUBCASE("a flat patch: no force-closure triplet") {
+    sensor::Rectangle patch;
+    patch.centre = kObject;
+    patch.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    patch.half_size = {0.04, 0.04};
+    const auto view = view_of(patch);
+    PlanOptions o;
+    o.viewpoint = sensor::icub_eyes_looking_at(kObject).position;
+    const PlanResult r = plan(view.points, o);
+    CHECK_FALSE(r.found());
+    CHECK(r.failed_stage == PlanStage::Search);
+    CHECK(r.reason.find("no force-closure triplet") != std::string::npos);
+  }
+}
+
+TEST_CASE("plan: bad input is an error before any work") {
+  const auto view = view_of(sensor::Sphere{kObject, 0.035});
+  auto with = [](auto change) {
+    PlanOptions o;
+    change(o);
+    return o;
+  };
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.mu = 0.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.voxel_leaf = -0.01; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.time_budget = 0.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.shapes = {4}; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.normal_radius = std::nan(""); })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.cloud_to_root.linear() *= 2.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.hand_ik.starts = 0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(std::vector<Eigen::Vector3d>{}, PlanOptions{}), std::invalid_argument);
+  std::vector<Eigen::Vector3d> millimetres;
+  for (const auto& p : view.points) millimetres.push_back(1000.0 * p);
+  try {
+    (void)plan(millimetres, PlanOptions{});
+    FAIL("no error");
+  } catch (const std::invalid_argument& e) {
+    CHECK(std::string(e.what()).find("millimetres") != std::string::npos);
+  }
+}
