@@ -41,3 +41,10 @@ if(TARGET trigrasp::io AND TARGET trigrasp::ik)
   target_link_libraries(trigrasp_bench_hand_ik PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
   target_compile_definitions(trigrasp_bench_hand_ik PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
 endif()
+
+# The whole planner on the shared views and milk.pcd: a plain executable.
+if(TARGET trigrasp::io AND TARGET trigrasp::ik)
+  add_executable(trigrasp_bench_pipeline bench_pipeline.cpp)
+  target_link_libraries(trigrasp_bench_pipeline PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
+  target_compile_definitions(trigrasp_bench_pipeline PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
+endif()

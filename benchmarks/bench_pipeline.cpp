@@ -1,0 +1,92 @@
+// The whole planner on the shared single views of the YCB meshes (../shared/data/views, iCub root
+// frame, 4,700-11,900 points each) and on the real milk.pcd: time per stage and in total (the
+// median over `--repeat` runs per cloud), whether a grasp was found, and why not.
+//
+//   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n]
+//
+// Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
+#include <trigrasp/io/pcd.hpp>
+#include <trigrasp/pipeline.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+using namespace trigrasp;
+
+namespace {
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data_dir = TRIGRASP_BENCH_DATA_DIR;
+  int repeat = 5;
+  unsigned threads = 0;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    else data_dir = argv[i];
+  }
+  const std::filesystem::path views = std::filesystem::path(data_dir) / "views";
+  if (!std::filesystem::exists(views)) {
+    std::fprintf(stderr, "DATA MISSING: %s (pass the shared/data folder as the first argument)\n", views.c_str());
+    return 2;
+  }
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(views))
+    if (e.path().extension() == ".pcd") files.push_back(e.path());
+  std::sort(files.begin(), files.end());
+  files.push_back(std::filesystem::path(data_dir) / "clouds/milk.pcd");
+
+  std::printf("| cloud | points | contacts | sampling ms | normals ms | search ms | hand IK ms | arm IK ms | total ms | grasp |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::vector<double> totals, stage[5];
+  int found = 0;
+  for (const auto& path : files) {
+    const io::CloudFile cloud = io::read_pcd(path.string());
+    PlanOptions o;
+    o.threads = threads;
+    if (cloud.viewpoint) o.viewpoint = cloud.viewpoint->position;
+    if (path.filename() == "milk.pcd") {
+      // Camera frame (z forward, 0.7-0.9 m): put the camera at the iCub's eyes looking down at
+      // the table, so that the carton sits in front of the robot.
+      Eigen::Isometry3d camera = Eigen::Isometry3d::Identity();
+      camera.translation() << -0.06, 0.0, 0.36;
+      const Eigen::Vector3d forward = Eigen::Vector3d(-0.8, 0.0, -0.6).normalized();
+      const Eigen::Vector3d right = Eigen::Vector3d(0, 1, 0).cross(forward).normalized().cross(forward).normalized();
+      camera.linear().col(2) = forward;
+      camera.linear().col(0) = -right;
+      camera.linear().col(1) = forward.cross(-right);
+      o.cloud_to_root = camera;
+      o.viewpoint = Eigen::Vector3d::Zero();
+    }
+    std::vector<double> t[6];
+    PlanResult last;
+    for (int r = 0; r < repeat; ++r) {
+      last = plan(cloud.points, o);
+      t[0].push_back(last.seconds.sampling * 1e3);
+      t[1].push_back(last.seconds.normals * 1e3);
+      t[2].push_back(last.seconds.search * 1e3);
+      t[3].push_back(last.seconds.hand_ik * 1e3);
+      t[4].push_back(last.seconds.arm_ik * 1e3);
+      t[5].push_back(last.seconds.total * 1e3);
+    }
+    found += last.found();
+    totals.push_back(median(t[5]));
+    for (int s = 0; s < 5; ++s) stage[s].push_back(median(t[s]));
+    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %s |\n", path.stem().c_str(), cloud.points.size(), last.contacts,
+                median(t[0]), median(t[1]), median(t[2]), median(t[3]), median(t[4]), median(t[5]),
+                last.found() ? (last.best().manipulator_label + " hand").c_str() : (std::string("none: ") + to_string(last.failed_stage)).c_str());
+    std::fflush(stdout);
+  }
+  std::printf("| **median** | | | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d of %zu |\n", median(stage[0]), median(stage[1]), median(stage[2]),
+              median(stage[3]), median(stage[4]), median(totals), found, files.size());
+  std::printf("\n(hand and arm IK times are summed over the IK tasks, which run on the worker threads; total is wall clock)\n");
+  return 0;
+}
