@@ -1,139 +1,218 @@
-// trigrasp-plan: the main example. With no input it works on the embedded default object (a
-// soup can seen by the iCub's eyes) and reports what each implemented stage of the pipeline
-// produces. Grasp search, hand and arm inverse kinematics are added stage by stage.
-#include <trigrasp/trigrasp.hpp>
-#include <trigrasp/search/dpso.hpp>
-#include <trigrasp/search/shapes.hpp>
+// trigrasp-plan: plan a three-finger grasp on a point cloud (PCD), or, with no file, on the
+// embedded default object, and write the ranked grasps as JSON and a picture as SVG.
+#include <trigrasp/hand/barrett_hand.hpp>
+#include <trigrasp/io/json.hpp>
+#include <trigrasp/io/pcd.hpp>
+#include <trigrasp/io/svg.hpp>
+#include <trigrasp/pipeline.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <numbers>
-#include <span>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <string>
+
+using namespace trigrasp;
 
 namespace {
 
 void print_help() {
   std::printf(
-      "usage: trigrasp-plan [options]\n"
-      "Plans on the embedded default object: a soup can (r 34 mm, h 102 mm) 0.32 m in front of the\n"
-      "iCub, seen from its eyes with stereo-like noise; all values in the iCub root frame (x back,\n"
-      "y right, z up), metres.\n\n"
-      "  --radius R    normal neighbourhood radius, metres (default 0.0065, the fingertip radius)\n"
-      "  --leaf S      voxel leaf, metres (default 0.01)\n"
-      "  --seed N      seed of the synthetic sensor's noise (default 1)\n"
-      "  --threads T   worker threads, 0 = all (default 0)\n"
-      "  --help        this text\n");
+      "usage: trigrasp-plan [cloud.pcd] [options]\n"
+      "Plans a three-finger precision grasp (Gori et al., ICRA 2014) on a single-view point cloud.\n"
+      "With no cloud file it plans on the embedded default object: a soup can (radius 34 mm, height\n"
+      "102 mm) 0.32 m in front of the iCub, seen from its eyes with stereo-like noise.\n"
+      "Units: metres, radians, seconds. Frames: the robot's root frame (iCub: x back, y right, z up)\n"
+      "unless --cloud-to-root says where the cloud's frame is.\n\n"
+      "  --hand H            icub (both hands and arms; default) or barrett (no arm model)\n"
+      "  --mu M              friction coefficient (default 0.6)\n"
+      "  --seed N            search seed (default 1); the same seed gives the same grasp\n"
+      "  --budget S          wall-clock budget for the whole plan, seconds (default 1)\n"
+      "  --leaf L            voxel leaf, metres (default 0.01)\n"
+      "  --radius R          normal neighbourhood radius, metres (default 0.0065: the fingertip)\n"
+      "  --triplets K        triplets kept per grasp shape (default 1)\n"
+      "  --threads T         worker threads, 0 = all cores (default 0)\n"
+      "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
+      "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
+      "  --viewpoint x y z   sensor position in the cloud frame, orients the normals\n"
+      "                      (default: the PCD's VIEWPOINT, else the cloud frame's origin)\n"
+      "  --json FILE         write the result as JSON (schema trigrasp-plan/1), '-' for stdout\n"
+      "  --svg FILE          write a picture: three orthographic views and one oblique view\n"
+      "  --help              this text\n");
 }
 
-double parse_double(const char* name, const char* text) {
+[[noreturn]] void usage_error(const std::string& what) {
+  std::fprintf(stderr, "trigrasp-plan: %s (see --help)\n", what.c_str());
+  std::exit(2);
+}
+
+double number(int& i, int argc, char** argv, const char* name) {
+  if (i + 1 >= argc) usage_error(std::string(name) + " needs a value");
   char* end = nullptr;
+  const char* text = argv[++i];
   const double v = std::strtod(text, &end);
-  if (end == text || *end != '\0') {
-    std::fprintf(stderr, "trigrasp-plan: %s expects a number, got '%s'\n", name, text);
-    std::exit(2);
-  }
+  if (end == text || *end != '\0') usage_error(std::string(name) + " expects a number, got '" + text + "'");
   return v;
+}
+
+template <class Hand>
+std::vector<Capsule> capsules_in_root(const Hand& hand, const Grasp& g) {
+  std::vector<Capsule> out = hand.capsules(g.hand_joints);
+  for (auto& c : out) {
+    c.a = g.palm_in_root * c.a;
+    c.b = g.palm_in_root * c.b;
+  }
+  return out;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  double radius = trigrasp::kIcubFingertipRadius;
-  double leaf = 0.01;
-  double seed = 1;
-  double threads = 0;
+  std::string input, json_path, svg_path, hand = "icub";
+  PlanOptions options;
+  std::optional<Eigen::Vector3d> viewpoint;
+  std::optional<Eigen::AlignedBox3d> crop;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    auto value = [&]() -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "trigrasp-plan: %s needs a value\n", a.c_str());
-        std::exit(2);
-      }
-      return argv[++i];
-    };
     if (a == "--help" || a == "-h") {
       print_help();
       return 0;
-    } else if (a == "--radius") {
-      radius = parse_double("--radius", value());
-    } else if (a == "--leaf") {
-      leaf = parse_double("--leaf", value());
+    } else if (a == "--hand") {
+      if (i + 1 >= argc) usage_error("--hand needs a value");
+      hand = argv[++i];
+      if (hand != "icub" && hand != "barrett") usage_error("--hand is icub or barrett, not '" + hand + "'");
+    } else if (a == "--mu") {
+      options.mu = number(i, argc, argv, "--mu");
     } else if (a == "--seed") {
-      seed = parse_double("--seed", value());
+      options.seed = static_cast<std::uint64_t>(number(i, argc, argv, "--seed"));
+    } else if (a == "--budget") {
+      options.time_budget = number(i, argc, argv, "--budget");
+    } else if (a == "--leaf") {
+      options.voxel_leaf = number(i, argc, argv, "--leaf");
+    } else if (a == "--radius") {
+      options.normal_radius = number(i, argc, argv, "--radius");
+    } else if (a == "--triplets") {
+      options.triplets_per_shape = static_cast<std::size_t>(number(i, argc, argv, "--triplets"));
     } else if (a == "--threads") {
-      threads = parse_double("--threads", value());
+      options.threads = static_cast<unsigned>(number(i, argc, argv, "--threads"));
+    } else if (a == "--crop") {
+      double v[6];
+      for (double& x : v) x = number(i, argc, argv, "--crop");
+      crop = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[2], v[4]), Eigen::Vector3d(v[1], v[3], v[5]));
+    } else if (a == "--cloud-to-root") {
+      double v[7];
+      for (double& x : v) x = number(i, argc, argv, "--cloud-to-root");
+      options.cloud_to_root = Eigen::Isometry3d::Identity();
+      options.cloud_to_root.translation() << v[0], v[1], v[2];
+      options.cloud_to_root.linear() = Eigen::Quaterniond(v[3], v[4], v[5], v[6]).normalized().toRotationMatrix();
+    } else if (a == "--viewpoint") {
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k) p[k] = number(i, argc, argv, "--viewpoint");
+      viewpoint = p;
+    } else if (a == "--json") {
+      if (i + 1 >= argc) usage_error("--json needs a file");
+      json_path = argv[++i];
+    } else if (a == "--svg") {
+      if (i + 1 >= argc) usage_error("--svg needs a file");
+      svg_path = argv[++i];
+    } else if (!a.empty() && a[0] == '-') {
+      usage_error("unknown option '" + a + "'");
+    } else if (input.empty()) {
+      input = a;
     } else {
-      std::fprintf(stderr, "trigrasp-plan: unknown option '%s' (see --help)\n", a.c_str());
-      return 2;
+      usage_error("one cloud file at most");
     }
   }
 
-  using clock = std::chrono::steady_clock;
-  const auto view = trigrasp::sensor::default_object_view(static_cast<std::uint64_t>(seed));
-  const Eigen::Vector3d eye = trigrasp::sensor::icub_eyes_looking_at(Eigen::Vector3d::Zero()).position;
-  std::printf("trigrasp %s: embedded default object (soup can, single view), %zu points\n", trigrasp::kVersion,
-              view.points.size());
+  std::vector<Eigen::Vector3f> cloud;
+  std::string title;
   try {
-    const auto t0 = clock::now();
-    const trigrasp::KdTree tree(view.points);
-    const auto sample = trigrasp::voxel_sample(view.points, leaf);
-    trigrasp::NormalOptions o;
-    o.radius = radius;
-    o.viewpoint = eye;
-    o.threads = static_cast<unsigned>(threads);
-    const auto normals = trigrasp::estimate_normals(tree, std::span<const trigrasp::PointIndex>(sample.indices), o);
-    const auto t1 = clock::now();
-
-    double err = 0;
-    for (std::size_t k = 0; k < sample.size(); ++k) {
-      if (normals.valid(k)) err += std::acos(std::clamp(normals.normal[k].dot(view.normals[sample.indices[k]]), -1.0, 1.0));
+    if (input.empty()) {
+      const auto view = sensor::default_object_view(1);
+      for (const auto& p : view.points) cloud.push_back(p.cast<float>());
+      options.viewpoint = sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+      title = "embedded default object: soup can 0.32 m in front of the iCub";
+      std::printf("No cloud file given: planning on the embedded default object (a soup can, radius 34 mm,\n"
+                  "0.32 m in front of the iCub, seen from its eyes; %zu points).\n", cloud.size());
+    } else {
+      io::CloudFile file = io::read_pcd(input);
+      cloud = std::move(file.points);
+      if (file.viewpoint) options.viewpoint = file.viewpoint->position;
+      title = input;
+      std::printf("Read %s: %zu points (%zu non-finite dropped).\n", input.c_str(), cloud.size(), file.dropped_non_finite);
     }
-    std::printf("voxel sampling (leaf %.4f m): %zu representatives\n", leaf, sample.size());
-    std::printf("normals at the representatives (radius %.4f m, viewpoint = eyes): %zu valid, %zu too few "
-                "neighbours, %zu degenerate\n",
-                radius, normals.valid_count, normals.too_few_neighbours_count, normals.degenerate_count);
-    std::printf("mean angle to the true surface normal: %.2f deg\n",
-                normals.valid_count ? err / static_cast<double>(normals.valid_count) * 180.0 / std::numbers::pi : 0.0);
-    std::printf("time (tree + sampling + normals): %.2f ms\n",
-                std::chrono::duration<double, std::milli>(t1 - t0).count());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "trigrasp-plan: %s\n", e.what());
+    return 1;
+  }
+  if (viewpoint) options.viewpoint = *viewpoint;
+  if (crop) {
+    std::vector<Eigen::Vector3f> kept;
+    for (const auto& p : cloud)
+      if (crop->contains(p.cast<double>())) kept.push_back(p);
+    std::printf("Crop box kept %zu of %zu points.\n", kept.size(), cloud.size());
+    cloud = std::move(kept);
+  }
 
-    // Triplet search: one swarm per grasp shape, in parallel (paper sec. III-C).
-    const auto contacts = trigrasp::ContactSet::from_sample(view.points, sample, normals);
-    trigrasp::GraspObjective<> objective;
-    objective.mu = std::tan(0.8);  // friction cone half-angle 0.8 rad, as the authors' implementation
-    trigrasp::SearchOptions search;
-    search.seed = static_cast<std::uint64_t>(seed);
-    search.time_budget = 0.5;
-    const auto t2 = clock::now();
-    const auto results = trigrasp::search_shapes(trigrasp::Dpso{}, contacts, objective, {0, 1, 2, 3}, search);
-    const auto t3 = clock::now();
-    std::printf("triplet search (DPSO, mu %.2f, %zu contacts, 4 shapes in parallel): %.2f ms\n", objective.mu,
-                contacts.size(), std::chrono::duration<double, std::milli>(t3 - t2).count());
-    for (const auto& r : results) {
-      if (!r.found()) {
-        std::printf("  shape %d: none: %s\n", r.desired_shape, r.reason().c_str());
-        continue;
-      }
-      const auto& b = r.best[0];
-      const auto t = contacts.triplet(b.indices);
-      std::printf("  shape %d: cost %.4f (d %.4f, s %.4f rad), area %.5f m^2, shape %d, margin %.3f rad, %zu evaluations\n",
-                  r.desired_shape, b.evaluation.cost, b.evaluation.size_cost, b.evaluation.shape_cost, b.evaluation.area,
-                  b.evaluation.shape, trigrasp::force_closure_margin(t, objective.mu), r.evaluations);
-      for (const auto& c : t) {
-        std::printf("    contact (%.4f, %.4f, %.4f) m, normal (%.3f, %.3f, %.3f)\n", c.position.x(), c.position.y(),
-                    c.position.z(), c.normal.x(), c.normal.y(), c.normal.z());
-      }
+  PlanResult result;
+  try {
+    if (hand == "icub") {
+      result = plan(cloud, options);
+    } else {
+      result = plan_with(cloud, options, std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, NoArm{}, Eigen::Isometry3d::Identity()}));
     }
-    std::printf("hand and arm inverse kinematics: not implemented yet in this version\n");
   } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "trigrasp-plan: %s\n", e.what());
-    return 2;
+    return 1;
   }
-  return 0;
+
+  std::printf("Sampled %zu points, %zu contacts with a valid normal; searched shapes", result.sampled_points, result.contacts);
+  for (const auto& s : result.searches) std::printf(" %d (%s)", s.desired_shape, s.found() ? "found" : "none");
+  std::printf(".\nTimes (ms): sampling %.2f, normals %.2f, search %.2f, hand IK %.2f, arm IK %.2f, total %.2f.\n", result.seconds.sampling * 1e3,
+              result.seconds.normals * 1e3, result.seconds.search * 1e3, result.seconds.hand_ik * 1e3, result.seconds.arm_ik * 1e3,
+              result.seconds.total * 1e3);
+  if (result.found()) {
+    const Grasp& g = result.best();
+    std::printf("Best grasp: %s hand (%s), shape %d, hand IK cost %.3f, manipulability %.4f, force-closure margin %.3f rad.\n",
+                g.manipulator_label.c_str(), g.hand_name.c_str(), g.shape, g.hand_ik_cost, g.manipulability, g.force_closure_margin);
+    for (std::size_t f = 0; f < 3; ++f) {
+      const auto& c = g.contacts[static_cast<std::size_t>(g.contact_of_finger[f])];
+      std::printf("  finger %zu on (%.4f, %.4f, %.4f) m, normal (%.3f, %.3f, %.3f): pad error %.3f mm, force-normal angle %.3f rad\n", f,
+                  c.position.x(), c.position.y(), c.position.z(), c.normal.x(), c.normal.y(), c.normal.z(), g.position_error[f] * 1e3,
+                  g.force_normal_angle[f]);
+    }
+    std::printf("  palm at (%.4f, %.4f, %.4f) m; arm reaches it within %.2f mm and %.4f rad.\n", g.palm_in_root.translation().x(),
+                g.palm_in_root.translation().y(), g.palm_in_root.translation().z(), g.arm_position_error * 1e3, g.arm_orientation_error);
+  } else {
+    std::printf("No grasp (stage: %s): %s\n", to_string(result.failed_stage), result.reason.c_str());
+  }
+
+  if (!json_path.empty()) {
+    const std::string json = io::to_json(result);
+    if (json_path == "-") {
+      std::fwrite(json.data(), 1, json.size(), stdout);
+    } else {
+      std::ofstream(json_path) << json;
+      std::printf("Wrote %s\n", json_path.c_str());
+    }
+  }
+  if (!svg_path.empty()) {
+    io::SvgScene scene;
+    scene.title = title;
+    scene.mu = options.mu;
+    for (const auto& p : cloud) scene.cloud.push_back(options.cloud_to_root * p.cast<double>());
+    const auto sample = voxel_sample(cloud, options.voxel_leaf);
+    for (const auto i : sample.indices) scene.sampled.push_back(options.cloud_to_root * cloud[i].cast<double>());
+    if (result.found()) {
+      const Grasp& g = result.best();
+      scene.grasp = g;
+      if (hand == "barrett") scene.hand = capsules_in_root(BarrettHand{}, g);
+      else if (g.manipulator == 0) scene.hand = capsules_in_root(IcubRightHand{}, g);
+      else scene.hand = capsules_in_root(IcubLeftHand{}, g);
+    }
+    std::ofstream(svg_path) << io::to_svg(scene);
+    std::printf("Wrote %s\n", svg_path.c_str());
+  }
+  return result.found() ? 0 : 3;
 }

@@ -165,7 +165,7 @@ TEST_CASE("hand IK on URDF hands: round trips solved") {
         centroid += t[f].position / 3.0;
       }
       const auto object = Ellipsoid::sphere(centroid, 0.005);
-      if (object.level(palm * detail::palm_centre_of(hand)) <= 1.0) continue;
+      if (detail::inflated(object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) <= 1.0) continue;
       ++tried;
       const auto s = ik.solve(t, object);
       if (!s.success()) {

@@ -51,7 +51,7 @@ MadeTriplet<H> triplet_from_fk(const H& hand, Rng& rng) {
     centroid += m.contacts[f].position / 3.0;
   }
   m.object = Ellipsoid::sphere(centroid, 0.01);
-  m.palm_outside = m.object.level(palm * detail::palm_centre_of(hand)) > 1.0;
+  m.palm_outside = detail::inflated(m.object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) > 1.0;
   return m;
 }
 

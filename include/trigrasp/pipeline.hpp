@@ -9,7 +9,8 @@
 //   3. the triplet search, one run per shape (in parallel, each with its own seed);
 //   4. hand IK for every candidate triplet with every manipulator (hand + arm, e.g. the iCub's
 //      right and left: with the paper's settings, 4 shapes x 1 triplet x 2 hands = 8 solutions);
-//   5. arm IK to each palm pose, and the manipulability there;
+//   5. arm IK to each palm pose, and the manipulability there; when the arm reaches none of the
+//      hand's poses, hand and arm IK solved together from the arm's closest approach;
 //   6. the ranked grasps, with the reason and the stage when there are none.
 // Ranking (independent of thread timing): grasps whose hand IK succeeded and whose palm pose the
 // arm reaches come first, by hand IK cost (sum_i 1 + z_i . n_i); costs within `cost_tie` of the
@@ -31,6 +32,7 @@
 #include "hand/hand_model.hpp"
 #include "hand/icub_hand.hpp"
 #include "ik/arm_ik.hpp"
+#include "ik/hand_arm_ik.hpp"
 #include "ik/hand_ik.hpp"
 #include "normals.hpp"
 #include "sampling.hpp"
@@ -81,6 +83,8 @@ struct PlanOptions {
   double search_fraction = 0.5;                 ///< of the budget left after normals, for the search
   unsigned threads = 0;                         ///< search and IK workers (0: hardware)
   double cost_tie = 0.05;                       ///< hand IK costs this close count as equal (then manipulability)
+  int hand_arm_rounds = 2;                      ///< hand IK restarts from the arm's closest pose when it reaches none
+  bool joint_hand_arm = true;                   ///< then, still none: solve hand and arm together
   double max_extent = 3.0;                      ///< metres: a larger cloud is refused (millimetres?)
   DpsoParameters swarm{};
   HandIkOptions hand_ik{};
@@ -105,6 +109,7 @@ struct PlanOptions {
     detail::require_positive(w, "time_budget", time_budget);
     if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
     detail::require_non_negative(w, "cost_tie", cost_tie);
+    if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
     detail::require_positive(w, "max_extent", max_extent);
     swarm.validate();
     hand_ik.validate();
@@ -394,17 +399,49 @@ PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::
         }
         return false;
       };
-      const bool reached = offer_to_arm(hand_solutions);
-      // None reachable: restart the hand IK from the pose the arm came closest to, once, and
-      // offer what it finds. The hand's cheapest pose is often on the far side of the object.
-      if (!reached && have_arm && g.hand_ik_success && remaining() > 0.0) {
+      bool reached = offer_to_arm(hand_solutions);
+      // None reachable: restart the hand IK from the pose the arm came closest to, and offer
+      // what it finds, up to hand_arm_rounds times. The hand's cheapest pose is often on the far
+      // side of the object; the arm's closest approach pulls it round.
+      for (int round = 0; round < options.hand_arm_rounds && !reached && have_arm && g.hand_ik_success && remaining() > 0.0; ++round) {
         const Eigen::Isometry3d closest = man.arm.end_effector(g.arm_joints) * man.palm_in_end_effector;
         const auto th2 = Clock::now();
         const auto again = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())), closest);
         const double rehand = since(th2);
         hand_seconds[task] += rehand;
         arm_seconds[task] -= rehand;
-        offer_to_arm(again);
+        reached = offer_to_arm(again);
+      }
+      // None reachable: solve hand and arm together, from the arm's closest approach and that
+      // hand solution's fingers. The palm is then where the arm puts it: reachable by construction.
+      if (!reached && have_arm && g.hand_ik_success && options.joint_hand_arm && remaining() > 0.0) {
+        const auto th2 = Clock::now();
+        const auto j = solve_hand_arm(man.hand, man.arm, man.palm_in_end_effector, triplet, g.contact_of_finger, object,
+                                      typename ArmIk<std::decay_t<decltype(man.arm)>>::Joints(g.arm_joints),
+                                      typename HandIk<std::decay_t<decltype(man.hand)>>::Joints(g.hand_joints), options.hand_ik,
+                                      std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())));
+        const double joint_seconds = since(th2);
+        hand_seconds[task] += joint_seconds;
+        arm_seconds[task] -= joint_seconds;
+        if (j.success) {
+          g.palm_in_root = j.palm;
+          g.hand_joints = j.hand_joints;
+          g.hand_kinematic_joints = man.hand.kinematic_joints(j.hand_joints);
+          g.pad_positions = j.pad_positions;
+          g.position_error = j.position_error;
+          g.force_normal_angle = j.force_normal_angle;
+          g.hand_ik_cost = j.cost;
+          g.arm_joints = j.arm_joints;
+          g.reachable = true;
+          g.arm_position_error = 0.0;
+          g.arm_orientation_error = 0.0;
+          g.manipulability = manipulability(man.arm.jacobian(j.arm_joints));
+          if (options.arm_ik.joint_limit_factor)
+            g.manipulability *= joint_limit_factor(j.arm_joints, man.arm.lower_limits(), man.arm.upper_limits());
+          g.arm_reason.clear();
+        } else {
+          g.arm_reason += "; " + j.reason;
+        }
       }
       arm_seconds[task] += since(ta);
     } else {

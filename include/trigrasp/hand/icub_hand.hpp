@@ -98,10 +98,12 @@ class IcubHand {
             "index_medial",  "index_distal",  "middle_proximal", "middle_medial", "middle_distal"};
   }
 
-  /// Palm: one capsule through the finger bases; phalanges: 8 mm capsules along the links.
+  /// Palm: one capsule behind the finger bases; phalanges: 7 mm capsules along the links.
   std::vector<Capsule> capsules(const Joints& q) const {
     std::vector<Capsule> out;
-    out.push_back(Capsule{Eigen::Vector3d(-0.045, -0.02, -0.0), Eigen::Vector3d(0.0, -0.02, -0.0), 0.025, "palm"});
+    // The palm lies behind the pads (the pads face +z) and reaches back toward the wrist (-x):
+    // its inner surface near z = -5 mm, level with the straight fingers' pads.
+    out.push_back(Capsule{Eigen::Vector3d(-0.05, -0.005, -0.02), Eigen::Vector3d(0.01, -0.005, -0.02), 0.015, "palm"});
     for (int i = 0; i < 3; ++i) append_finger_capsules(fingers_[static_cast<std::size_t>(i)], q, 0.007, finger_names()[static_cast<std::size_t>(i)], out);
     return out;
   }

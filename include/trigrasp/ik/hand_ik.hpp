@@ -7,7 +7,8 @@
 //   - each fingertip pad centre lies within `position_tolerance` of its target, the contact moved
 //     out by the fingertip radius along the normal (the pad touches the surface; its centre does
 //     not sink into it),
-//   - the palm centre lies outside the ellipsoid,
+//   - the palm centre lies outside the ellipsoid grown by the palm capsule's radius (so the
+//     palm surface stays outside the ellipsoid),
 //   - the joints respect their limits,
 // minimising sum_i (1 + z_i . n_i) in [0, 6]: each pad pushes along -n_i (0 is ideal).
 // Solved with NLopt's SLSQP from analytic gradients (checked against finite differences in the
@@ -348,6 +349,30 @@ Eigen::Vector3d palm_centre_of(const H& hand) {
   }
   return Eigen::Vector3d::Zero();
 }
+/// The palm capsule's radius (0 when the hand has none).
+template <class H>
+double palm_radius_of(const H& hand) {
+  const auto q = (0.5 * (hand.lower_limits() + hand.upper_limits())).eval();
+  for (const auto& c : hand.capsules(q)) {
+    if (std::string_view(c.part) == "palm") return c.radius;
+  }
+  return 0.0;
+}
+/// The ellipsoid with every semi-axis longer by `margin` metres: the palm centre outside it keeps
+/// a palm of that radius outside the original.
+inline Ellipsoid inflated(const Ellipsoid& e, double margin) {
+  if (margin <= 0.0) return e;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(e.inverse_shape);
+  Eigen::Vector3d l = es.eigenvalues();
+  for (int k = 0; k < 3; ++k) {
+    const double axis = 1.0 / std::sqrt(std::max(l[k], 1e-300)) + margin;
+    l[k] = 1.0 / (axis * axis);
+  }
+  Ellipsoid out;
+  out.centre = e.centre;
+  out.inverse_shape = es.eigenvectors() * l.asDiagonal() * es.eigenvectors().transpose();
+  return out;
+}
 
 inline void check_contact_input(const Triplet& contacts) {
   for (int i = 0; i < 3; ++i) {
@@ -371,6 +396,7 @@ class HandIk {
     require_hand_model<H>();
     options_.validate();
     palm_centre_ = detail::palm_centre_of(hand_);
+    palm_radius_ = detail::palm_radius_of(hand_);
     measure_pad_spans();
   }
 
@@ -409,6 +435,7 @@ class HandIk {
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
     const int nq = static_cast<int>(lo.size());
     const Eigen::Vector3d centroid = (contacts[0].position + contacts[1].position + contacts[2].position) / 3.0;
+    const Ellipsoid palm_clearance = detail::inflated(object, palm_radius_);
 
     std::vector<std::array<int, 3>> assignments;
     std::array<int, 3> perm{0, 1, 2};
@@ -442,7 +469,7 @@ class HandIk {
       auto& problem = st.problem;
       problem.hand = &hand_;
       problem.joints = nq;
-      problem.object = object;
+      problem.object = palm_clearance;
       problem.palm_centre = palm_centre_;
       problem.tolerance = options_.position_tolerance;
       const HandState<N> tips0 = hand_.fingertips(q0);
@@ -646,6 +673,7 @@ class HandIk {
   H hand_;
   HandIkOptions options_;
   Eigen::Vector3d palm_centre_;
+  double palm_radius_ = 0.0;
   std::array<std::pair<double, double>, 3> spans_{};
 };
 

@@ -1,0 +1,113 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/1", every length in metres and
+// every angle in radians, every pose and point in the root frame:
+// {
+//   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
+//   "cloud": {"points", "finite_points", "sampled_points", "contacts"},
+//   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
+//   "grasps": [ {                       // usable grasps first, best first
+//     "usable": bool, "manipulator": string, "hand": string, "arm": string,
+//     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int}] x3,
+//     "desired_shape": int, "shape": int,
+//     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
+//     "force_closure_margin": num, "quality": num|null,
+//     "palm_pose": {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z]},
+//     "hand_joints": [num...], "hand_kinematic_joints": [num...],
+//     "finger_contacts": [int] x3,      // contact index touched by thumb/index/middle (finger 0..2)
+//     "pad_positions": [[x,y,z]] x3, "position_errors": [num] x3, "force_normal_angles": [num] x3,
+//     "hand_ik_success": bool, "hand_ik_reason": string,
+//     "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
+//     "arm_orientation_error": num, "manipulability": num, "arm_reason": string } ]
+// }
+#pragma once
+
+#include "../pipeline.hpp"
+
+#include <cmath>
+#include <iomanip>
+#include <sstream>
+#include <string>
+
+namespace trigrasp::io {
+
+namespace detail {
+inline std::string json_string(const std::string& s) {
+  std::ostringstream o;
+  o << '"';
+  for (const char c : s) {
+    switch (c) {
+      case '"': o << "\\\""; break;
+      case '\\': o << "\\\\"; break;
+      case '\n': o << "\\n"; break;
+      case '\t': o << "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
+        else o << c;
+    }
+  }
+  o << '"';
+  return o.str();
+}
+inline std::string json_number(double v) {
+  if (!std::isfinite(v)) return "null";
+  std::ostringstream o;
+  o << std::setprecision(10) << v;
+  return o.str();
+}
+template <class V>
+std::string json_vector(const V& v) {
+  std::string s = "[";
+  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(v.size()); ++i) s += (i ? "," : "") + json_number(v[i]);
+  return s + "]";
+}
+template <class A>
+std::string json_array(const A& a) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < a.size(); ++i) s += (i ? "," : "") + json_number(static_cast<double>(a[i]));
+  return s + "]";
+}
+}  // namespace detail
+
+inline std::string to_json(const PlanResult& r) {
+  using detail::json_array;
+  using detail::json_number;
+  using detail::json_string;
+  using detail::json_vector;
+  std::ostringstream o;
+  o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false") << ",\n  \"reason\": " << json_string(r.reason)
+    << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage)) << ",\n  \"cloud\": {\"points\": " << r.cloud_points
+    << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts
+    << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling) << ", \"normals\": " << json_number(r.seconds.normals)
+    << ", \"search\": " << json_number(r.seconds.search) << ", \"hand_ik\": " << json_number(r.seconds.hand_ik)
+    << ", \"arm_ik\": " << json_number(r.seconds.arm_ik) << ", \"total\": " << json_number(r.seconds.total)
+    << "},\n  \"deadline_hit\": " << (r.deadline_hit ? "true" : "false") << ",\n  \"grasps\": [";
+  for (std::size_t k = 0; k < r.grasps.size(); ++k) {
+    const Grasp& g = r.grasps[k];
+    o << (k ? "," : "") << "\n    {\"usable\": " << (g.usable() ? "true" : "false") << ", \"manipulator\": " << json_string(g.manipulator_label)
+      << ", \"hand\": " << json_string(g.hand_name) << ", \"arm\": " << json_string(g.arm_name) << ",\n     \"contacts\": [";
+    for (std::size_t f = 0; f < 3; ++f) {
+      o << (f ? ", " : "") << "{\"position\": " << json_vector(g.contacts[f].position) << ", \"normal\": " << json_vector(g.contacts[f].normal)
+        << ", \"cloud_index\": " << g.cloud_indices[f] << "}";
+    }
+    const Eigen::Quaterniond q(g.palm_in_root.linear());
+    o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
+      << ", \"shape\": " << json_number(g.shape_cost) << ", \"search\": " << json_number(g.search_cost) << ", \"hand_ik\": " << json_number(g.hand_ik_cost)
+      << "},\n     \"force_closure_margin\": " << json_number(g.force_closure_margin)
+      << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": {\"position\": "
+      << json_vector(g.palm_in_root.translation()) << ", \"quaternion_wxyz\": [" << json_number(q.w()) << "," << json_number(q.x()) << ","
+      << json_number(q.y()) << "," << json_number(q.z()) << "]},\n     \"hand_joints\": " << json_vector(g.hand_joints)
+      << ", \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ",\n     \"finger_contacts\": " << json_array(g.contact_of_finger)
+      << ", \"pad_positions\": [" << json_vector(g.pad_positions[0]) << "," << json_vector(g.pad_positions[1]) << "," << json_vector(g.pad_positions[2])
+      << "],\n     \"position_errors\": " << json_array(g.position_error) << ", \"force_normal_angles\": " << json_array(g.force_normal_angle)
+      << ",\n     \"hand_ik_success\": " << (g.hand_ik_success ? "true" : "false") << ", \"hand_ik_reason\": " << json_string(g.hand_ik_reason)
+      << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"reachable\": " << (g.reachable ? "true" : "false")
+      << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
+      << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason) << "}";
+  }
+  o << "\n  ]\n}\n";
+  return o.str();
+}
+
+}  // namespace trigrasp::io

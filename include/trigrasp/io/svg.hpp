@@ -1,0 +1,124 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// A picture of a plan (SVG, no dependency): three orthographic views (top: x-y; front: y-z;
+// side: x-z, root frame) and one oblique view, each showing the cloud (grey), the sampled
+// points (blue), the chosen contacts (red) with their normals and friction cones, and the hand's
+// palm and phalanges in the planned pose (capsules, drawn as round-capped strokes of their width).
+#pragma once
+
+#include "../hand/hand_model.hpp"
+#include "../pipeline.hpp"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace trigrasp::io {
+
+struct SvgScene {
+  std::vector<Eigen::Vector3d> cloud;    ///< root frame
+  std::vector<Eigen::Vector3d> sampled;  ///< root frame
+  std::optional<Grasp> grasp;
+  std::vector<Capsule> hand;             ///< root frame (the hand's capsules at the planned pose)
+  double mu = 0.6;
+  std::string title;
+};
+
+inline std::string to_svg(const SvgScene& scene, int panel = 420) {
+  struct View {
+    const char* name;
+    Eigen::Matrix<double, 2, 3> projection;  // rows: screen right, screen up
+  };
+  std::vector<View> views(4);
+  views[0] = {"top (x-y)", (Eigen::Matrix<double, 2, 3>() << 0, 1, 0, -1, 0, 0).finished()};   // looking down, robot at the bottom
+  views[1] = {"front (y-z)", (Eigen::Matrix<double, 2, 3>() << 0, 1, 0, 0, 0, 1).finished()};  // from the robot
+  views[2] = {"side (x-z)", (Eigen::Matrix<double, 2, 3>() << -1, 0, 0, 0, 0, 1).finished()};
+  {
+    const Eigen::Matrix3d r = (Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(-0.5, Eigen::Vector3d::UnitY())).toRotationMatrix();
+    views[3] = {"oblique", views[1].projection * r};
+  }
+  // What to fit: the contacts, sampled points and hand when there is a grasp, else the cloud.
+  std::vector<Eigen::Vector3d> fit = scene.sampled;
+  for (const auto& c : scene.hand) {
+    fit.push_back(c.a);
+    fit.push_back(c.b);
+  }
+  if (fit.empty()) fit = scene.cloud;
+  std::ostringstream svg;
+  const int width = 2 * panel, height = 2 * panel + 30;
+  svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height << "' viewBox='0 0 " << width << ' ' << height
+      << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
+  svg << "<text x='8' y='18' font-size='14'>" << scene.title << "</text>\n";
+  char buf[256];
+  for (std::size_t v = 0; v < views.size(); ++v) {
+    const auto& view = views[v];
+    const int ox = static_cast<int>(v % 2) * panel, oy = 30 + static_cast<int>(v / 2) * panel;
+    Eigen::AlignedBox2d box;
+    for (const auto& p : fit) box.extend(view.projection * p);
+    if (box.isEmpty()) box.extend(Eigen::Vector2d::Zero());
+    const double span = std::max(box.sizes().maxCoeff(), 0.02) * 1.15;
+    const Eigen::Vector2d centre = box.center();
+    const double scale = (panel - 20) / span;
+    auto to_screen = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector2d q = view.projection * p - centre;
+      return Eigen::Vector2d(ox + panel / 2.0 + scale * q.x(), oy + panel / 2.0 - scale * q.y());
+    };
+    auto inside = [&](const Eigen::Vector2d& s) { return s.x() >= ox && s.x() <= ox + panel && s.y() >= oy && s.y() <= oy + panel; };
+    svg << "<g><rect x='" << ox + 2 << "' y='" << oy + 2 << "' width='" << panel - 4 << "' height='" << panel - 4
+        << "' fill='none' stroke='#ccc'/><text x='" << ox + 8 << "' y='" << oy + 16 << "'>" << view.name << "</text>\n";
+    const std::size_t stride = std::max<std::size_t>(1, scene.cloud.size() / 4000);
+    for (std::size_t i = 0; i < scene.cloud.size(); i += stride) {
+      const auto s = to_screen(scene.cloud[i]);
+      if (!inside(s)) continue;
+      std::snprintf(buf, sizeof buf, "<circle cx='%.1f' cy='%.1f' r='0.8' fill='#bbb'/>", s.x(), s.y());
+      svg << buf;
+    }
+    svg << '\n';
+    for (const auto& p : scene.sampled) {
+      const auto s = to_screen(p);
+      if (!inside(s)) continue;
+      std::snprintf(buf, sizeof buf, "<circle cx='%.1f' cy='%.1f' r='1.8' fill='#3672c9'/>", s.x(), s.y());
+      svg << buf;
+    }
+    svg << '\n';
+    for (const auto& c : scene.hand) {
+      const auto a = to_screen(c.a), b = to_screen(c.b);
+      const bool palm = std::string(c.part) == "palm";
+      std::snprintf(buf, sizeof buf,
+                    "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='0.55' stroke-width='%.1f' stroke-linecap='round'/>",
+                    a.x(), a.y(), b.x(), b.y(), palm ? "#7a5230" : "#d08a3c", std::max(1.0, 2.0 * c.radius * scale));
+      svg << buf << '\n';
+    }
+    if (scene.grasp) {
+      const double half = std::atan(scene.mu), length = 0.02;
+      for (const auto& c : scene.grasp->contacts) {
+        const Eigen::Vector3d n = c.normal;
+        const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
+        const auto p = to_screen(c.position);
+        for (int k = 0; k < 8; ++k) {  // cone generators around -n: the directions a finger may push
+          const double phi = k * std::numbers::pi / 4;
+          const Eigen::Vector3d d = std::cos(half) * n + std::sin(half) * (std::cos(phi) * u + std::sin(phi) * w);
+          const auto e = to_screen(c.position + length * d);
+          std::snprintf(buf, sizeof buf, "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#e06666' stroke-width='0.8'/>", p.x(), p.y(), e.x(), e.y());
+          svg << buf;
+        }
+        const auto e = to_screen(c.position + 1.3 * length * n);
+        std::snprintf(buf, sizeof buf,
+                      "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#b00' stroke-width='1.6'/><circle cx='%.1f' cy='%.1f' r='4' fill='#d00'/>\n",
+                      p.x(), p.y(), e.x(), e.y(), p.x(), p.y());
+        svg << buf;
+      }
+    }
+    svg << "</g>\n";
+  }
+  svg << "</svg>\n";
+  return svg.str();
+}
+
+}  // namespace trigrasp::io
