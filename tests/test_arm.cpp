@@ -3,6 +3,7 @@
 // independently); an unreachable pose says so; manipulability against singular values.
 #include <trigrasp/arm/icub_arm.hpp>
 #include <trigrasp/ik/arm_ik.hpp>
+#include <trigrasp/ik/hand_arm_ik.hpp>
 
 #include <doctest/doctest.h>
 
@@ -121,4 +122,53 @@ TEST_CASE("the joint-limit factor is 0 at a limit and grows toward the middle") 
   const IcubRightArm::Joints near_lo = lo + 0.1 * (hi - lo);
   CHECK(joint_limit_factor(mid, lo, hi) > joint_limit_factor(near_lo, lo, hi));
   CHECK(joint_limit_factor(mid, lo, hi) == doctest::Approx(1.0 - std::exp(-10 * 0.25)));
+}
+
+TEST_CASE("hand and arm IK together: objective, pad and inequality gradients match central finite differences") {
+  const IcubRightHand hand;
+  const IcubRightArm arm;
+  detail::HandArmProblem<IcubRightHand, IcubRightArm> p;
+  p.hand = &hand;
+  p.arm = &arm;
+  p.na = 10;
+  p.nh = 8;
+  Rng rng(1);
+  for (auto& t : p.target) t = Eigen::Vector3d(-0.3 + 0.05 * rng.normal(), 0.05 * rng.normal(), 0.05 * rng.normal());
+  for (auto& n : p.normal) n = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+  p.object = Ellipsoid::sphere(Eigen::Vector3d(-0.3, 0, 0), 0.03);
+  std::tie(p.a, p.b) = arm.linear_constraints();
+  p.palm_centre = detail::palm_centre_of(hand);
+  p.palm_in_ee.translation() << 0.01, -0.02, 0.005;  // a non-trivial mounting, to test the Jacobian shift
+  const int n = 18, m = 1 + static_cast<int>(p.a.rows());
+  double worst = 0.0;
+  for (int trial = 0; trial < 10; ++trial) {
+    std::vector<double> x(n);
+    for (int k = 0; k < 10; ++k) x[static_cast<std::size_t>(k)] = arm.rest()[k] + 0.2 * rng.normal();
+    for (int k = 0; k < 8; ++k) x[10 + static_cast<std::size_t>(k)] = hand.lower_limits()[k] + rng.uniform() * (hand.upper_limits()[k] - hand.lower_limits()[k]);
+    std::vector<double> g(n), ge(9 * n), gi(static_cast<std::size_t>(m * n)), r9(9), ri(static_cast<std::size_t>(m));
+    p.objective(x.data(), g.data());
+    p.pads(r9.data(), x.data(), ge.data());
+    p.inequalities(static_cast<unsigned>(m), ri.data(), x.data(), gi.data());
+    for (int k = 0; k < n; ++k) {
+      auto xp = x, xm = x;
+      xp[static_cast<std::size_t>(k)] += 1e-6;
+      xm[static_cast<std::size_t>(k)] -= 1e-6;
+      worst = std::max(worst, std::abs((p.objective(xp.data(), nullptr) - p.objective(xm.data(), nullptr)) / 2e-6 - g[static_cast<std::size_t>(k)]));
+      std::vector<double> ep(9), em(9), ip(static_cast<std::size_t>(m)), im(static_cast<std::size_t>(m));
+      p.pads(ep.data(), xp.data(), nullptr);
+      p.pads(em.data(), xm.data(), nullptr);
+      for (int i = 0; i < 9; ++i) {
+        const double an = ge[static_cast<std::size_t>(i * n + k)];
+        worst = std::max(worst, std::abs((ep[static_cast<std::size_t>(i)] - em[static_cast<std::size_t>(i)]) / 2e-6 - an) / (1.0 + std::abs(an)));
+      }
+      p.inequalities(static_cast<unsigned>(m), ip.data(), xp.data(), nullptr);
+      p.inequalities(static_cast<unsigned>(m), im.data(), xm.data(), nullptr);
+      for (int i = 0; i < m; ++i) {
+        const double an = gi[static_cast<std::size_t>(i * n + k)];
+        worst = std::max(worst, std::abs((ip[static_cast<std::size_t>(i)] - im[static_cast<std::size_t>(i)]) / 2e-6 - an) / (1.0 + std::abs(an)));
+      }
+    }
+  }
+  MESSAGE("worst gradient error " << worst);
+  CHECK(worst < 1e-6);
 }
