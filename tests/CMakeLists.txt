@@ -60,3 +60,10 @@ add_test(NAME package.install_and_consume
     -DCXX_COMPILER=${CMAKE_CXX_COMPILER}
     -DGENERATOR=${CMAKE_GENERATOR}
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run_consumer_test.cmake)
+
+# The command-line planner on the embedded object: JSON checked against its schema, SVG non-empty.
+if(TARGET trigrasp-plan)
+  add_test(NAME cli.plan_json_and_svg
+    COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
+endif()

@@ -72,11 +72,11 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     auto inside = [&](const Eigen::Vector2d& s) { return s.x() >= ox && s.x() <= ox + panel && s.y() >= oy && s.y() <= oy + panel; };
     svg << "<g><rect x='" << ox + 2 << "' y='" << oy + 2 << "' width='" << panel - 4 << "' height='" << panel - 4
         << "' fill='none' stroke='#ccc'/><text x='" << ox + 8 << "' y='" << oy + 16 << "'>" << view.name << "</text>\n";
-    const std::size_t stride = std::max<std::size_t>(1, scene.cloud.size() / 4000);
+    const std::size_t stride = std::max<std::size_t>(1, scene.cloud.size() / 1500);
     for (std::size_t i = 0; i < scene.cloud.size(); i += stride) {
       const auto s = to_screen(scene.cloud[i]);
       if (!inside(s)) continue;
-      std::snprintf(buf, sizeof buf, "<circle cx='%.1f' cy='%.1f' r='0.8' fill='#bbb'/>", s.x(), s.y());
+      std::snprintf(buf, sizeof buf, "<circle cx='%.0f' cy='%.0f' r='0.9' fill='#bbb'/>", s.x(), s.y());
       svg << buf;
     }
     svg << '\n';
