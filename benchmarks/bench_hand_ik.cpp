@@ -11,6 +11,8 @@
 // triplet, distance under 1 mm, angle above 2.8 rad.
 #include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/ik/hand_ik.hpp>
+#include "shared_data.hpp"
+
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/normals.hpp>
 #include <trigrasp/sampling.hpp>
@@ -80,15 +82,7 @@ struct Tally {
 
 int main(int argc, char** argv) {
   const std::string data_dir = argc > 1 ? argv[1] : TRIGRASP_BENCH_DATA_DIR;
-  const std::filesystem::path views = std::filesystem::path(data_dir) / "views";
-  if (!std::filesystem::exists(views)) {
-    std::fprintf(stderr, "DATA MISSING: %s (pass the shared/data folder as the first argument)\n", views.c_str());
-    return 2;
-  }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(views))
-    if (e.path().extension() == ".pcd") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  std::vector<std::filesystem::path> files = bench::view_files(data_dir);
 
   HandIkOptions ik_options;
   if (const char* passes = std::getenv("TRIGRASP_IK_PASSES")) ik_options.min_passes = ik_options.starts = std::atoi(passes);

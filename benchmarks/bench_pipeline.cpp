@@ -5,6 +5,8 @@
 //   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n]
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
+#include "shared_data.hpp"
+
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/pipeline.hpp>
 
@@ -33,15 +35,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else data_dir = argv[i];
   }
-  const std::filesystem::path views = std::filesystem::path(data_dir) / "views";
-  if (!std::filesystem::exists(views)) {
-    std::fprintf(stderr, "DATA MISSING: %s (pass the shared/data folder as the first argument)\n", views.c_str());
-    return 2;
-  }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(views))
-    if (e.path().extension() == ".pcd") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  std::vector<std::filesystem::path> files = bench::view_files(data_dir);
   files.push_back(std::filesystem::path(data_dir) / "clouds/milk.pcd");
 
   std::printf("| cloud | points | contacts | sampling ms | normals ms | search ms | hand IK ms | arm IK ms | total ms | grasp |\n");

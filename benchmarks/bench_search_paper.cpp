@@ -8,6 +8,8 @@
 // Paper (octopus, one cloud): swarm 0.65 s vs random search 4.71 s to reach c*; at a 1 s deadline
 // random search averaged 180% above c*. Targets here: the swarm reaches c* in >= 9 of 10 seeds,
 // median under 20 ms, and at least 5x sooner than random search.
+#include "shared_data.hpp"
+
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/normals.hpp>
 #include <trigrasp/sampling.hpp>
@@ -65,15 +67,7 @@ int main(int argc, char** argv) {
     else data_dir = argv[i];
   }
   std::vector<Cloud> clouds;
-  const std::filesystem::path views = std::filesystem::path(data_dir) / "views";
-  if (!std::filesystem::exists(views)) {
-    std::fprintf(stderr, "DATA MISSING: %s (pass the shared/data folder as the first argument)\n", views.c_str());
-    return 2;
-  }
-  std::vector<std::filesystem::path> files;
-  for (const auto& e : std::filesystem::directory_iterator(views))
-    if (e.path().extension() == ".pcd") files.push_back(e.path());
-  std::sort(files.begin(), files.end());
+  const std::vector<std::filesystem::path> files = bench::view_files(data_dir);
   for (const auto& f : files) clouds.push_back({f.stem().string(), io::read_pcd(f.string())});
   clouds.push_back({"milk (real)", io::read_pcd((std::filesystem::path(data_dir) / "clouds/milk.pcd").string())});
 

@@ -354,7 +354,7 @@ PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::
     g.manipulator = m;
     g.manipulator_label = man.label;
     g.hand_name = man.hand.name();
-    auto take_hand = [&](const auto& h) {
+    auto take_hand = [&](const auto& h) {  // a hand IK solution, or hand and arm solved together
       g.palm_in_root = h.palm;
       g.hand_joints = h.joints;
       g.hand_kinematic_joints = h.kinematic_joints;
@@ -423,14 +423,8 @@ PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::
         const double joint_seconds = since(th2);
         hand_seconds[task] += joint_seconds;
         arm_seconds[task] -= joint_seconds;
-        if (j.success) {
-          g.palm_in_root = j.palm;
-          g.hand_joints = j.hand_joints;
-          g.hand_kinematic_joints = man.hand.kinematic_joints(j.hand_joints);
-          g.pad_positions = j.pad_positions;
-          g.position_error = j.position_error;
-          g.force_normal_angle = j.force_normal_angle;
-          g.hand_ik_cost = j.cost;
+        if (j.success()) {
+          take_hand(j);
           g.arm_joints = j.arm_joints;
           g.reachable = true;
           g.arm_position_error = 0.0;

@@ -18,9 +18,10 @@ namespace trigrasp {
 
 template <class H, class A>
 struct HandArmIkResult {
-  bool success = false;
-  std::string reason;
-  Eigen::Matrix<double, H::kActuatedJoints, 1> hand_joints = detail::zero_or_empty<H::kActuatedJoints, 1>();
+  std::string reason;  ///< empty on success
+  Eigen::Matrix<double, H::kActuatedJoints, 1> joints = detail::zero_or_empty<H::kActuatedJoints, 1>();  ///< the hand's, actuated
+  Eigen::VectorXd kinematic_joints;                                                                       ///< the hand's, after coupling
+  std::array<int, 3> contact_of_finger{0, 1, 2};
   Eigen::Matrix<double, A::kJoints, 1> arm_joints = detail::zero_or_empty<A::kJoints, 1>();
   Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();
   std::array<Eigen::Vector3d, 3> pad_positions{};
@@ -28,6 +29,8 @@ struct HandArmIkResult {
   std::array<double, 3> force_normal_angle{};
   double cost = std::numeric_limits<double>::infinity();
   int evaluations = 0;
+
+  bool success() const { return reason.empty(); }
 };
 
 namespace detail {
@@ -235,9 +238,11 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   HandArmIkResult<H, A> r;
   r.evaluations = p.evaluations;
   r.arm_joints = Eigen::Map<const Eigen::Matrix<double, A::kJoints, 1>>(x.data(), p.na).cwiseMax(alo).cwiseMin(ahi);
-  r.hand_joints = Eigen::Map<const Eigen::Matrix<double, H::kActuatedJoints, 1>>(x.data() + p.na, p.nh).cwiseMax(hlo).cwiseMin(hhi);
+  r.joints = Eigen::Map<const Eigen::Matrix<double, H::kActuatedJoints, 1>>(x.data() + p.na, p.nh).cwiseMax(hlo).cwiseMin(hhi);
+  r.kinematic_joints = hand.kinematic_joints(r.joints);
+  r.contact_of_finger = contact_of_finger;
   r.palm = arm.end_effector(r.arm_joints) * palm_in_ee;
-  const auto tips = hand.fingertips(r.hand_joints);
+  const auto tips = hand.fingertips(r.joints);
   double worst = 0.0, worst_push = -1.0;
   r.cost = 0.0;
   for (std::size_t f = 0; f < 3; ++f) {
@@ -256,7 +261,6 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   else if (worst_push >= 0.0) r.reason = "hand and arm together: a fingertip cannot push against its contact's normal";
   else if (!constraints_ok) r.reason = "hand and arm together: the arm's joint constraints are violated";
   if (!r.reason.empty()) r.reason += " [NLopt " + std::to_string(static_cast<int>(status)) + ", " + std::to_string(p.evaluations) + " evaluations]";
-  r.success = r.reason.empty();
   return r;
 }
 
