@@ -5,6 +5,7 @@
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/io/svg.hpp>
 #include <trigrasp/pipeline.hpp>
+#include <trigrasp/quality.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
 #include <cstdio>
@@ -155,6 +156,8 @@ int main(int argc, char** argv) {
     cloud = std::move(kept);
   }
 
+  // Each grasp's Ferrari-Canny epsilon (8-edge cones, unit forces), in the JSON as "quality".
+  options.quality = [](const Triplet& t, double mu) { return grasp_wrench_space(t, mu).epsilon; };
   PlanResult result;
   try {
     if (hand == "icub") {
@@ -174,8 +177,9 @@ int main(int argc, char** argv) {
               result.seconds.total * 1e3);
   if (result.found()) {
     const Grasp& g = result.best();
-    std::printf("Best grasp: %s hand (%s), shape %d, hand IK cost %.3f, manipulability %.4f, force-closure margin %.3f rad.\n",
-                g.manipulator_label.c_str(), g.hand_name.c_str(), g.shape, g.hand_ik_cost, g.manipulability, g.force_closure_margin);
+    std::printf("Best grasp: %s hand (%s), shape %d, hand IK cost %.3f, manipulability %.4f, force-closure margin %.3f rad, epsilon %.4f.\n",
+                g.manipulator_label.c_str(), g.hand_name.c_str(), g.shape, g.hand_ik_cost, g.manipulability, g.force_closure_margin,
+                g.quality.value_or(0.0));
     for (std::size_t f = 0; f < 3; ++f) {
       const auto& c = g.contacts[static_cast<std::size_t>(g.contact_of_finger[f])];
       std::printf("  finger %zu on (%.4f, %.4f, %.4f) m, normal (%.3f, %.3f, %.3f): pad error %.3f mm, force-normal angle %.3f rad\n", f,

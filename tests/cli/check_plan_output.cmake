@@ -74,6 +74,7 @@ foreach(g RANGE 0 ${last})
   expect_type(NUMBER grasps ${g} arm_position_error)
   expect_type(NUMBER grasps ${g} arm_orientation_error)
 endforeach()
+expect_type(NUMBER grasps 0 quality)  # the CLI fills the epsilon quality
 string(JSON usable GET "${json}" grasps 0 usable)
 expect_length(10 grasps 0 arm_joints)
 if(NOT usable)
