@@ -5,6 +5,7 @@
 
 #include <trigrasp/arm/icub_arm.hpp>
 #include <trigrasp/arm/urdf_arm.hpp>
+#include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/hand/urdf_hand.hpp>
 #include <trigrasp/ik/hand_ik.hpp>
@@ -270,4 +271,45 @@ TEST_CASE("the compiled-in iCub arms (v2) match the iCub URDF from root_link to 
                   std::invalid_argument);
   CHECK_THROWS_AS(UrdfArm::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), "r_hand", "root_link"),
                   std::invalid_argument);
+}
+
+TEST_CASE("the compiled-in Barrett hand matches the Barrett URDF's finger chains") {
+  // The two models put the palm frame in different places, so the palm frame is fitted (one rigid
+  // transform for all configurations); compared are the distal joints' positions, which depend
+  // on the spread and the proximal joints only (the URDF's distal coupling, 0.344 p, and the DH
+  // table's, p / 3 + 42.46 deg, differ by design). The URDF's proximal zero is the table's -2.46 deg.
+  UrdfHandOptions o;
+  o.palm_link = "bh_base_link";
+  o.tip_links = {"bh_finger_13_link", "bh_finger_23_link", "bh_finger_33_link"};
+  const UrdfHand urdf = UrdfHand::from_file(data_file("urdf/barrett_bh280.urdf"), o);
+  const BarrettHand dh;
+  Rng rng(2);
+  std::vector<Eigen::Vector3d> a, b;
+  for (int k = 0; k < 200; ++k) {
+    BarrettHand::Joints q;
+    q << rng.uniform() * std::numbers::pi, rng.uniform() * 2.4, rng.uniform() * 2.4, rng.uniform() * 2.4;
+    Eigen::VectorXd u(4);
+    u << q[0], q[1] - 2.46 * kDeg, q[2] - 2.46 * kDeg, q[3] - 2.46 * kDeg;
+    const auto tips = urdf.fingertips(u);
+    for (int f = 0; f < 3; ++f) {
+      const auto origins = dh.finger(f).joint_origins(q);
+      a.push_back(origins[origins.size() - 3]);  // the distal joint: before the distal link and the pad
+      b.push_back(tips[static_cast<std::size_t>(f)].position);
+    }
+  }
+  Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ca += a[i] / static_cast<double>(a.size());
+    cb += b[i] / static_cast<double>(b.size());
+  }
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < a.size(); ++i) h += (a[i] - ca) * (b[i] - cb).transpose();
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  const Eigen::Matrix3d r = svd.matrixV() * d * svd.matrixU().transpose();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) worst = std::max(worst, (r * (a[i] - ca) + cb - b[i]).norm());
+  MESSAGE("Barrett DH vs URDF: distal joints within " << worst * 1e3 << " mm after fitting the palm frame");
+  CHECK(worst < 5e-3);
 }
