@@ -3,6 +3,8 @@
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/io/json.hpp>
 #include <trigrasp/io/pcd.hpp>
+#include <trigrasp/io/ply.hpp>
+#include <trigrasp/io/xyz.hpp>
 #include <trigrasp/io/svg.hpp>
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/quality.hpp>
@@ -20,7 +22,7 @@ namespace {
 
 void print_help() {
   std::printf(
-      "usage: trigrasp-plan [cloud.pcd] [options]\n"
+      "usage: trigrasp-plan [cloud.pcd|.ply|.xyz] [options]\n"
       "Plans a three-finger precision grasp (Gori et al., ICRA 2014) on a single-view point cloud.\n"
       "With no cloud file it plans on the embedded default object: a soup can (radius 34 mm, height\n"
       "102 mm) 0.32 m in front of the iCub, seen from its eyes with stereo-like noise.\n"
@@ -137,7 +139,8 @@ int main(int argc, char** argv) {
       std::printf("No cloud file given: planning on the embedded default object (a soup can, radius 34 mm,\n"
                   "0.32 m in front of the iCub, seen from its eyes; %zu points).\n", cloud.size());
     } else {
-      io::CloudFile file = io::read_pcd(input);
+      const std::string ext = input.size() >= 4 ? input.substr(input.size() - 4) : "";
+      io::CloudFile file = ext == ".ply" ? io::read_ply(input) : ext == ".xyz" || ext == ".txt" ? io::read_xyz(input) : io::read_pcd(input);
       cloud = std::move(file.points);
       if (file.viewpoint) options.viewpoint = file.viewpoint->position;
       title = input;

@@ -11,6 +11,7 @@ add_executable(trigrasp_tests
   test_force_closure.cpp
   test_search.cpp
   test_io_pcd.cpp
+  test_io_ply_xyz.cpp
   test_hand.cpp
   test_arm.cpp
   test_pipeline.cpp
