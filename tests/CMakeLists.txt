@@ -1,3 +1,10 @@
+# libFuzzer targets, only on request and with clang (tests/fuzz/CMakeLists.txt).
+option(TRIGRASP_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+if(TRIGRASP_FUZZ)
+  add_subdirectory(fuzz)
+  return()
+endif()
+
 find_package(doctest REQUIRED)
 include(doctest)
 
@@ -13,10 +20,11 @@ add_executable(trigrasp_tests
   test_io_pcd.cpp
   test_io_ply_xyz.cpp
   test_hand.cpp
+  test_urdf_input.cpp
   test_arm.cpp
   test_pipeline.cpp
   test_version.cpp)
-target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik doctest::doctest
+target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")

@@ -8,7 +8,6 @@
 
 #include <filesystem>
 #include <fstream>
-#include <regex>
 
 using trigrasp::io::CloudFile;
 using trigrasp::test::data_file;
@@ -61,9 +60,10 @@ TEST_CASE("every view: the point count and camera position its JSON states") {
     const CloudFile c = trigrasp::io::read_pcd(entry.path().string());
     std::ifstream json(std::filesystem::path(entry.path()).replace_extension(".json"));
     const std::string text((std::istreambuf_iterator<char>(json)), std::istreambuf_iterator<char>());
-    std::smatch m;
-    REQUIRE(std::regex_search(text, m, std::regex("\"points\":\\s*([0-9]+)")));
-    CHECK(c.points.size() == std::stoul(m[1]));
+    // The JSON's "points": N (found by hand: GCC 12 warns falsely inside std::regex under the sanitizers).
+    const auto key = text.find("\"points\":");
+    REQUIRE(key != std::string::npos);
+    CHECK(c.points.size() == std::stoul(text.substr(text.find_first_of("0123456789", key))));
     REQUIRE(c.viewpoint.has_value());
     CHECK((c.viewpoint->position - Eigen::Vector3d(-0.06, 0.0, 0.36)).norm() < 1e-9);  // the iCub's eyes
     // Objects rest on a table at z = -0.10 m about 0.3 m in front of the robot (negative x).

@@ -31,9 +31,11 @@ class UrdfArm {
     if (!link) fail("no link named '" + tip_link + "' (tip_link)");
     std::vector<urdf::JointConstSharedPtr> chain;
     while (link->name != base_link) {
+      if (chain.size() > model->links_.size()) fail("the links above '" + tip_link + "' form a cycle");
       if (!link->parent_joint) fail("tip link '" + tip_link + "' is not below base link '" + base_link + "'");
       chain.push_back(link->parent_joint);
       link = model->getLink(link->parent_joint->parent_link_name);
+      if (!link) fail("broken chain above '" + tip_link + "'");
     }
     std::reverse(chain.begin(), chain.end());
     UrdfArm arm;

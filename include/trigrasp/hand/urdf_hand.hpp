@@ -34,9 +34,30 @@ inline Eigen::Isometry3d urdf_origin(const urdf::JointConstSharedPtr& j) {
   t.translation() = Eigen::Vector3d(o.position.x, o.position.y, o.position.z);
   return t;
 }
+/// True for well-formed UTF-8 without NUL or other control bytes (tab, CR and LF aside).
+inline bool plain_utf8(const std::string& s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x80) {
+      if (c < 0x20 && c != '\t' && c != '\n' && c != '\r') return false;
+      ++i;
+      continue;
+    }
+    const int extra = (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;
+    if (extra < 0 || i + static_cast<std::size_t>(extra) >= s.size() + (extra == 0 ? 1 : 0)) return false;
+    for (int k = 1; k <= extra; ++k) {
+      if ((static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]) >> 6) != 0x2) return false;
+    }
+    i += static_cast<std::size_t>(extra) + 1;
+  }
+  return true;
+}
 /// Parses URDF text, throwing std::invalid_argument (naming `who` and `where`) on empty or invalid text.
+/// The text must be plain UTF-8: urdfdom's XML parser (TinyXML 2.6) reads past the end of a
+/// truncated multi-byte sequence, so such input is refused before it gets there.
 inline urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& xml, const std::string& who, const std::string& where) {
   if (xml.find_first_not_of(" \t\r\n") == std::string::npos) throw std::invalid_argument(who + ": " + where + ": the URDF is empty");
+  if (!plain_utf8(xml)) throw std::invalid_argument(who + ": " + where + ": not a valid URDF (not plain UTF-8 text)");
   urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(xml);
   if (!model) throw std::invalid_argument(who + ": " + where + ": not a valid URDF (urdfdom could not parse it)");
   return model;
@@ -105,7 +126,7 @@ class UrdfHand {
       urdf::LinkConstSharedPtr link = model->getLink(options.palm_link);
       Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
       palm_in_ancestor[link->name] = pose;
-      while (link->parent_joint && link->parent_joint->type == urdf::Joint::FIXED) {
+      while (link->parent_joint && link->parent_joint->type == urdf::Joint::FIXED && palm_in_ancestor.size() <= model->links_.size()) {
         pose = detail::urdf_origin(link->parent_joint) * pose;
         link = model->getLink(link->parent_joint->parent_link_name);
         if (!link) break;
@@ -121,6 +142,7 @@ class UrdfHand {
         fail("pad_in_tip and push_in_tip must be finite, push_in_tip non-zero");
       std::vector<urdf::JointConstSharedPtr> chain;
       while (!palm_in_ancestor.count(link->name)) {
+        if (chain.size() > model->links_.size()) fail("the links above '" + options.tip_links[f] + "' form a cycle");
         if (!link->parent_joint)
           fail("tip link '" + options.tip_links[f] + "' is not below palm link '" + options.palm_link +
                "' (nor below a link the palm is rigidly attached to)");
@@ -155,7 +177,11 @@ class UrdfHand {
     // Couplings: the user's, else <mimic>, else actuated.
     std::map<std::string, UrdfHandOptions::Coupling> coupled;
     for (const auto& j : movable) {
-      if (j->mimic) coupled[j->name] = {j->name, j->mimic->joint_name, j->mimic->multiplier, j->mimic->offset};
+      if (j->mimic) {
+        if (!model->getJoint(j->mimic->joint_name)) fail("joint '" + j->name + "' mimics '" + j->mimic->joint_name + "', which does not exist");
+        if (!std::isfinite(j->mimic->multiplier) || !std::isfinite(j->mimic->offset)) fail("joint '" + j->name + "' has a non-finite <mimic>");
+        coupled[j->name] = {j->name, j->mimic->joint_name, j->mimic->multiplier, j->mimic->offset};
+      }
     }
     for (const auto& c : options.couplings) {
       if (!model->getJoint(c.joint)) fail("coupling names joint '" + c.joint + "', which does not exist");
@@ -167,6 +193,7 @@ class UrdfHand {
       for (std::size_t k = 0; k < hand.actuated_names_.size(); ++k)
         if (hand.actuated_names_[k] == name) return static_cast<int>(k);
       const urdf::JointConstSharedPtr j = model->getJoint(name);
+      if (!j) fail("no joint named '" + name + "'");
       hand.actuated_names_.push_back(name);
       double lo = -std::numbers::pi, hi = std::numbers::pi;
       if (j->type != urdf::Joint::CONTINUOUS && j->limits) {
