@@ -44,7 +44,7 @@ TEST_CASE("PLY round trip: ascii, binary little and big endian give back points,
   }
 }
 
-TEST_CASE("PLY: faces and unknown properties are skipped; NaN vertices are dropped and counted") {
+TEST_CASE("PLY: faces and unknown properties are skipped, NaN vertices are dropped and counted") {
   const std::string text =
       "ply\nformat ascii 1.0\ncomment a tetrahedron\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
       "property float confidence\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n"
