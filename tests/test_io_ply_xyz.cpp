@@ -56,6 +56,17 @@ TEST_CASE("PLY: faces and unknown properties are skipped, NaN vertices are dropp
   CHECK(c.source_index == std::vector<std::size_t>{0, 1, 2, 4});
 }
 
+TEST_CASE("PLY: labels and colours outside their integer range read as 0, not as an overflow") {
+  const std::string text =
+      "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+      "property double label\nproperty double red\nproperty double green\nproperty double blue\nend_header\n"
+      "0 0 0 4.7e30 nan 300 -5\n1 0 0 -1 1 2 3\n0 1 0 7 255 0 0\n";
+  const CloudFile c = trigrasp::io::parse_ply(text);
+  REQUIRE(c.points.size() == 3);
+  CHECK(c.labels == std::vector<std::uint32_t>{0, 0, 7});
+  CHECK(c.rgb == std::vector<std::uint32_t>{0x00FF00u, 0x010203u, 0xFF0000u});
+}
+
 TEST_CASE("PLY: broken files get a clear error") {
   const std::string binary = trigrasp::io::format_ply(sample(true, true), PlyFormat::BinaryLittleEndian);
   const std::string ascii = trigrasp::io::format_ply(sample(false, false), PlyFormat::Ascii);

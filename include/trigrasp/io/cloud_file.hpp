@@ -45,6 +45,11 @@ namespace detail {
 [[noreturn]] inline void io_error(const char* reader, const std::string& where, const std::string& what) {
   throw std::runtime_error(std::string("trigrasp::io::") + reader + ": " + where + ": " + what);
 }
+/// A stored number as an unsigned 32-bit field (label, packed colour): values that are not in
+/// [0, 2^32 - 1] (negative, NaN, huge) read as 0 rather than overflowing the conversion.
+inline std::uint32_t to_uint32_or_zero(double value) {
+  return value >= 0.0 && value <= 4294967295.0 ? static_cast<std::uint32_t>(value) : 0u;
+}
 }  // namespace detail
 
 }  // namespace trigrasp::io

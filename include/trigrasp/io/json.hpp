@@ -5,7 +5,7 @@
 // every angle in radians, every pose and point in the root frame:
 // {
 //   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
-//   "cloud": {"points", "finite_points", "sampled_points", "contacts"},
+//   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts"},
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
@@ -78,7 +78,7 @@ inline std::string to_json(const PlanResult& r) {
   std::ostringstream o;
   o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false") << ",\n  \"reason\": " << json_string(r.reason)
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage)) << ",\n  \"cloud\": {\"points\": " << r.cloud_points
-    << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts
+    << ", \"thinning_step\": " << r.thinning_step << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts
     << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling) << ", \"normals\": " << json_number(r.seconds.normals)
     << ", \"search\": " << json_number(r.seconds.search) << ", \"hand_ik\": " << json_number(r.seconds.hand_ik)
     << ", \"arm_ik\": " << json_number(r.seconds.arm_ik) << ", \"total\": " << json_number(r.seconds.total)

@@ -208,12 +208,11 @@ inline double binary_value(const unsigned char* p, char type, std::size_t size) 
 }
 inline std::uint32_t packed_rgb(const unsigned char* p, const PcdField& f) {
   if (f.size == 4) { std::uint32_t v; std::memcpy(&v, p, 4); return v & 0x00FFFFFFu; }
-  return static_cast<std::uint32_t>(binary_value(p, f.type, f.size)) & 0x00FFFFFFu;
+  return to_uint32_or_zero(binary_value(p, f.type, f.size)) & 0x00FFFFFFu;
 }
 inline std::uint32_t packed_rgb(double value, const PcdField& f) {
   if (f.type == 'F' && f.size == 4) return std::bit_cast<std::uint32_t>(static_cast<float>(value)) & 0x00FFFFFFu;
-  if (!(value >= 0.0 && value <= 4294967295.0)) return 0;
-  return static_cast<std::uint32_t>(value) & 0x00FFFFFFu;
+  return to_uint32_or_zero(value) & 0x00FFFFFFu;
 }
 
 /// Fills `out` from per-point accessors; `value(field, point)` gives the field's first element.
@@ -238,7 +237,7 @@ void fill_cloud(const PcdHeader& h, CloudFile& out, Value value, Rgb rgb) {
     if (frgb >= 0) out.rgb.push_back(rgb(frgb, i));
     if (flabel >= 0) {
       const double l = value(flabel, i);
-      out.labels.push_back(l >= 0.0 && l <= 4294967295.0 ? static_cast<std::uint32_t>(l) : 0u);
+      out.labels.push_back(to_uint32_or_zero(l));
     }
   }
 }

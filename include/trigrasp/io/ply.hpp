@@ -170,10 +170,11 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
       out.normals.emplace_back(float(values[static_cast<std::size_t>(inx)]), float(values[static_cast<std::size_t>(iny)]),
                                float(values[static_cast<std::size_t>(inz)]));
     if (ir >= 0 && ig >= 0 && ib >= 0) {
-      auto c = [&](int k) { return static_cast<std::uint32_t>(std::clamp(values[static_cast<std::size_t>(k)], 0.0, 255.0)); };
+      // NaN fails both clamp comparisons and would pass through: it reads as 0.
+      auto c = [&](int k) { return detail::to_uint32_or_zero(std::clamp(values[static_cast<std::size_t>(k)], 0.0, 255.0)); };
       out.rgb.push_back((c(ir) << 16) | (c(ig) << 8) | c(ib));
     }
-    if (il >= 0) out.labels.push_back(static_cast<std::uint32_t>(std::max(0.0, values[static_cast<std::size_t>(il)])));
+    if (il >= 0) out.labels.push_back(detail::to_uint32_or_zero(values[static_cast<std::size_t>(il)]));
   };
 
   if (format == PlyFormat::Ascii) {
