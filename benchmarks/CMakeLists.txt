@@ -48,3 +48,9 @@ if(TARGET trigrasp::io AND TARGET trigrasp::ik)
   target_link_libraries(trigrasp_bench_pipeline PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
   target_compile_definitions(trigrasp_bench_pipeline PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
 endif()
+
+# plan()'s budget on dense clouds under load: a plain executable.
+if(TARGET trigrasp::ik)
+  add_executable(trigrasp_bench_budget bench_budget.cpp)
+  target_link_libraries(trigrasp_bench_budget PRIVATE trigrasp::ik trigrasp_project_options)
+endif()

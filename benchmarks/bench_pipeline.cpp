@@ -6,6 +6,7 @@
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
+#include "statistics.hpp"
 
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/pipeline.hpp>
@@ -18,13 +19,7 @@
 #include <vector>
 
 using namespace trigrasp;
-
-namespace {
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
-}
-}  // namespace
+using trigrasp::bench::median;
 
 int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR;

@@ -9,6 +9,7 @@
 // random search averaged 180% above c*. Targets here: the swarm reaches c* in >= 9 of 10 seeds,
 // median under 20 ms, and at least 5x sooner than random search.
 #include "shared_data.hpp"
+#include "statistics.hpp"
 
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/normals.hpp>
@@ -25,6 +26,7 @@
 #include <vector>
 
 using namespace trigrasp;
+using trigrasp::bench::median;
 
 namespace {
 
@@ -32,13 +34,6 @@ struct Cloud {
   std::string name;
   io::CloudFile file;
 };
-
-double median(std::vector<double> v) {
-  if (v.empty()) return std::nan("");
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 // The voxel leaf (m) whose sample is closest to `target` points (bisection: counts fall as the leaf grows).
 double leaf_for(const io::CloudFile& c, std::size_t target) {

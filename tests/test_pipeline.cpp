@@ -165,6 +165,40 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
   }
 }
 
+TEST_CASE("plan: a dense cloud is read every k-th point, by a rule of the options alone, and indices stay the caller's") {
+  // A million-point view: a narrow-angle high-resolution camera filled by the cylinder.
+  const Scene scene = scenes()[2];
+  sensor::Camera camera = sensor::icub_eyes_looking_at(kObject);
+  camera.width = 1600;
+  camera.height = 1200;
+  camera.horizontal_fov = 12.0 * std::numbers::pi / 180.0;
+  const auto view = sensor::render({scene.shape}, camera);
+  REQUIRE(view.points.size() > 500000);
+  PlanOptions o = options_for(scene);
+  o.time_budget = 30.0;  // no deadline here: the rule alone decides the thinning
+  o.front_end_points_per_second = 1000.0;
+  const std::size_t allowed = std::max<std::size_t>(o.min_front_end_points, 30000);
+  const std::size_t step = (view.points.size() + allowed - 1) / allowed;
+  CHECK(o.thinning_step(view.points.size()) == step);
+  CHECK(o.thinning_step(allowed) == 1);
+  const PlanResult r = plan(view.points, o);
+  CHECK(r.thinning_step == step);
+  CHECK(r.cloud_points == view.points.size());
+  CHECK(r.finite_points == (view.points.size() + step - 1) / step);
+  REQUIRE(r.found());
+  for (const auto& g : r.grasps) {
+    for (std::size_t i : g.cloud_indices) CHECK(i % step == 0);
+  }
+  const Grasp& g = r.best();
+  if (g.manipulator == 0) check_grasp(g, IcubRightHand{}, IcubRightArm{}, o, view, scene);
+  else check_grasp(g, IcubLeftHand{}, IcubLeftArm{}, o, view, scene);
+  // The same call again gives the same grasp: nothing depends on timing.
+  CHECK(same_grasp(plan(view.points, o).best(), g));
+  // Thinning off reads every point.
+  o.front_end_points_per_second = 0.0;
+  CHECK(o.thinning_step(view.points.size()) == 1);
+}
+
 TEST_CASE("plan: a cloud in the camera frame, with the camera's pose, plans in the root frame") {
   const Scene scene = scenes()[0];
   const auto view = view_of(scene.shape);

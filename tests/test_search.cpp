@@ -213,6 +213,13 @@ TEST_CASE("a 1 ms deadline returns in time with the best so far") {
   const auto d = Dpso{}.run(contacts, objective(2), o);
   CHECK((d.stop == SearchStop::Deadline || d.stop == SearchStop::Stagnation));
   CHECK(d.seconds < 0.001 + 0.05);
+  // Four shapes on one thread share one deadline: the last run does not start a budget of its own.
+  auto four = options(1, 0.1);
+  const auto t1 = SearchClock::now();
+  const auto runs = search_shapes(ExhaustiveSearch{}, contacts, objective(2), {0, 1, 2, 3}, four, 1);
+  const double all = std::chrono::duration<double>(SearchClock::now() - t1).count();
+  for (const auto& run : runs) CHECK(run.stop == SearchStop::Deadline);
+  CHECK(all < 0.1 + 0.05);  // four budgets of their own would take 0.4 s
 }
 
 TEST_CASE("a flat patch has no force-closure triplet: 'none', with a reason") {

@@ -40,6 +40,8 @@
 #include "search/dpso.hpp"
 #include "search/shapes.hpp"
 
+#include <chrono>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <tuple>
@@ -86,11 +88,25 @@ struct PlanOptions {
   int hand_arm_rounds = 2;                      ///< hand IK restarts from the arm's closest pose when it reaches none
   bool joint_hand_arm = true;                   ///< then, still none: solve hand and arm together
   double max_extent = 3.0;                      ///< metres: a larger cloud is refused (millimetres?)
+  /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
+  /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
+  /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
+  /// the options and the point count only, never on timing. 0 turns thinning off.
+  double front_end_points_per_second = 5e5;
+  std::size_t min_front_end_points = 5000;
   DpsoParameters swarm{};
   HandIkOptions hand_ik{};
   ArmIkOptions arm_ik{};
   /// Optional grasp quality (e.g. the Ferrari-Canny epsilon of trigrasp/quality.hpp), root frame.
   std::function<double(const Triplet&, double mu)> quality;
+
+  /// k: the front end reads every k-th of `points` points (1: all of them).
+  std::size_t thinning_step(std::size_t points) const {
+    if (front_end_points_per_second <= 0.0) return 1;
+    const double allowed = std::max(static_cast<double>(min_front_end_points), front_end_points_per_second * time_budget);
+    if (static_cast<double>(points) <= allowed) return 1;
+    return static_cast<std::size_t>(std::ceil(static_cast<double>(points) / allowed));
+  }
 
   void validate() const {
     const char* w = "PlanOptions";
@@ -111,6 +127,8 @@ struct PlanOptions {
     detail::require_non_negative(w, "cost_tie", cost_tie);
     if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
     detail::require_positive(w, "max_extent", max_extent);
+    detail::require_non_negative(w, "front_end_points_per_second", front_end_points_per_second);
+    if (min_front_end_points < 3) detail::throw_invalid(w, "min_front_end_points", min_front_end_points, "must be at least 3");
     swarm.validate();
     hand_ik.validate();
     arm_ik.validate();
@@ -170,7 +188,9 @@ struct PlanResult {
   PlanStage failed_stage = PlanStage::None;  ///< where it stopped when no grasp is usable
   std::string reason;                        ///< why no grasp is usable (empty when one is)
   bool deadline_hit = false;
-  std::size_t cloud_points = 0, finite_points = 0, sampled_points = 0, contacts = 0;
+  std::size_t cloud_points = 0;              ///< in the caller's cloud
+  std::size_t thinning_step = 1;             ///< the front end read every k-th point (PlanOptions::thinning_step)
+  std::size_t finite_points = 0, sampled_points = 0, contacts = 0;  ///< among the points read
   std::vector<SearchResult> searches;        ///< one per desired shape
 
   bool found() const { return !grasps.empty() && grasps.front().usable(); }
@@ -208,19 +228,11 @@ Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root) 
   return Ellipsoid::from_covariance(mean, cov);
 }
 
-}  // namespace detail
-
-/// Plans grasps on `cloud` (any PointCloud) with the given manipulators. Throws
-/// std::invalid_argument on bad options or an unusable cloud (empty, non-finite only, an extent
-/// beyond max_extent) before any work; "no grasp" is a result with a stage and a reason.
-template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class Cloud, class... Manipulators>
-PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
-                     const Searcher& searcher = Searcher{}) {
-  require_point_cloud<Cloud>();
-  static_assert(sizeof...(Manipulators) >= 1, "trigrasp::plan needs at least one manipulator");
-  options.validate();
+/// The planner on every point of `cloud` (plan_with thins first); t0 is when the call began.
+template <class Searcher, class SizeCost, class ShapeCost, class Cloud, class... Manipulators>
+PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
+                       const Searcher& searcher, std::chrono::steady_clock::time_point t0) {
   using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
   auto since = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
   auto remaining = [&] { return std::chrono::duration<double>(deadline - Clock::now()).count(); };
@@ -493,6 +505,38 @@ PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::
       }
     }
     return finish(PlanStage::ArmIk, why);
+  }
+  return result;
+}
+
+}  // namespace detail
+
+/// Plans grasps on `cloud` (any PointCloud) with the given manipulators. Throws
+/// std::invalid_argument on bad options or an unusable cloud (empty, non-finite only, an extent
+/// beyond max_extent) before any work; "no grasp" is a result with a stage and a reason.
+/// A cloud larger than the budget allows (PlanOptions::thinning_step) is read every k-th point
+/// (those points are copied, 24 bytes each); the grasps' cloud_indices are always indices into
+/// `cloud`. Otherwise the cloud is read in place.
+template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class Cloud, class... Manipulators>
+PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
+                     const Searcher& searcher = Searcher{}) {
+  require_point_cloud<Cloud>();
+  static_assert(sizeof...(Manipulators) >= 1, "trigrasp::plan needs at least one manipulator");
+  options.validate();
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t points = cloud_size(cloud);
+  const std::size_t step = options.thinning_step(points);
+  if (step == 1) return detail::plan_points<Searcher, SizeCost, ShapeCost>(cloud, options, manipulators, searcher, t0);
+  // Every step-th point, gathered: a strided walk over a large cloud misses the cache at every
+  // point, and the kd-tree walks the points many times.
+  std::vector<Eigen::Vector3d> kept;
+  kept.reserve(points / step + 1);
+  for (std::size_t i = 0; i < points; i += step) kept.push_back(cloud_point(cloud, i));
+  PlanResult result = detail::plan_points<Searcher, SizeCost, ShapeCost>(kept, options, manipulators, searcher, t0);
+  result.cloud_points = points;
+  result.thinning_step = step;
+  for (Grasp& g : result.grasps) {
+    for (auto& i : g.cloud_indices) i *= step;
   }
   return result;
 }

@@ -35,6 +35,9 @@ struct SearchOptions {
   double time_budget = 1.0;       ///< seconds of wall clock (> 0); the best so far is returned
   double target_cost = -std::numeric_limits<double>::infinity();  ///< stop once a cost <= this
   std::size_t max_evaluations = std::numeric_limits<std::size_t>::max();  ///< RandomSearch's limit
+  /// Also stop by this instant (search_shapes sets it, so that a run waiting for a free thread
+  /// does not get a whole budget of its own); the earlier of the two ends the run.
+  SearchClock::time_point not_after = SearchClock::time_point::max();
 
   void validate(const char* where) const {
     if (keep < 1) detail::throw_invalid(where, "keep", keep, "must be at least 1");
@@ -135,8 +138,8 @@ class SearchState {
         options_(options),
         best_(options.keep),
         start_(SearchClock::now()),
-        deadline_(start_ + std::chrono::duration_cast<SearchClock::duration>(
-                               std::chrono::duration<double>(options.time_budget))) {}
+        deadline_(std::min(options.not_after, start_ + std::chrono::duration_cast<SearchClock::duration>(
+                                                           std::chrono::duration<double>(options.time_budget)))) {}
 
   /// Evaluates the triplet (any order of distinct indices); returns its cost (+inf if infeasible).
   double evaluate(std::array<PointIndex, 3> idx, bool* improved = nullptr) {

@@ -23,7 +23,8 @@ inline std::uint64_t shape_seed(std::uint64_t seed, int shape) {
 }
 
 /// Runs `searcher` once per shape in `shapes` (0..3, e.g. those the hand can realise), on up to
-/// `threads` threads (0: one per shape). Result k belongs to shapes[k].
+/// `threads` threads (0: one per shape). Result k belongs to shapes[k]. The time budget counts
+/// from this call for every run, also for runs that wait for a thread.
 template <class Searcher, class Objective>
 std::vector<SearchResult> search_shapes(const Searcher& searcher, const ContactSet& contacts, const Objective& objective,
                                         const std::vector<int>& shapes, const SearchOptions& options,
@@ -31,10 +32,13 @@ std::vector<SearchResult> search_shapes(const Searcher& searcher, const ContactS
   options.validate("search_shapes");
   std::vector<Objective> objectives(shapes.size(), objective);
   std::vector<SearchOptions> per_run(shapes.size(), options);
+  const auto deadline = std::min(options.not_after, SearchClock::now() + std::chrono::duration_cast<SearchClock::duration>(
+                                                                        std::chrono::duration<double>(options.time_budget)));
   for (std::size_t k = 0; k < shapes.size(); ++k) {
     objectives[k].desired_shape = shapes[k];
     objectives[k].validate();  // a bad shape throws here, before any thread starts
     per_run[k].seed = shape_seed(options.seed, shapes[k]);
+    per_run[k].not_after = deadline;  // one deadline for all runs, from this call
   }
   std::vector<SearchResult> results(shapes.size());
   std::vector<std::exception_ptr> errors(shapes.size());
