@@ -75,6 +75,11 @@ TEST_CASE("PLY: broken files get a clear error") {
   fails_with(parse("# .PCD v0.7\nVERSION 0.7\n"), "no 'ply' magic");
   fails_with(parse(binary.substr(0, binary.size() - 5)), "truncated");
   fails_with(parse(binary + "xx"), "more data");
+  // A binary list whose count is negative (a signed char of -67) or runs past the end.
+  const std::string face_header = "ply\nformat binary_little_endian 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 1\nproperty list char int vertex_indices\nend_header\n";
+  fails_with(parse(face_header + std::string(1, static_cast<char>(-67)) + std::string(12, '\0')), "negative or runs past the end");
+  fails_with(parse(face_header + std::string(1, static_cast<char>(100)) + std::string(12, '\0')), "negative or runs past the end");
   fails_with(parse(ascii.substr(0, ascii.size() - 30)), "");  // a cut line or a missing one: either error
   fails_with(parse(std::string(ascii).replace(ascii.find("element vertex 300"), 18, "element vertex 301")), "truncated");
   fails_with(parse(std::string(ascii).replace(ascii.find("element vertex 300"), 18, "element vertex 299")), "more data");

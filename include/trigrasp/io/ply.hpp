@@ -243,9 +243,10 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
           if (pos + static_cast<std::size_t>(p.count_size) > bytes.size()) detail::io_error("read_ply", where, "truncated in element '" + e.name + "'");
           const double n = detail::ply_binary_value(raw + pos, p.count_size, p.count_kind, big);
           pos += static_cast<std::size_t>(p.count_size);
-          const std::size_t skip = static_cast<std::size_t>(n) * static_cast<std::size_t>(p.size);
-          if (n < 0 || pos + skip > bytes.size()) detail::io_error("read_ply", where, "truncated in element '" + e.name + "'");
-          pos += skip;
+          // Checked before any conversion: a negative, NaN or huge count is a broken file.
+          const double left = static_cast<double>(bytes.size() - pos) / static_cast<double>(std::max(1, p.size));
+          if (!(n >= 0.0 && n <= left)) detail::io_error("read_ply", where, "a list count in element '" + e.name + "' is negative or runs past the end");
+          pos += static_cast<std::size_t>(n) * static_cast<std::size_t>(p.size);
         } else {
           if (pos + static_cast<std::size_t>(p.size) > bytes.size()) detail::io_error("read_ply", where, "truncated in element '" + e.name + "'");
           values[k] = detail::ply_binary_value(raw + pos, p.size, p.kind, big);
