@@ -106,6 +106,9 @@ TEST_CASE("PCD: broken files get a clear error, never a crash") {
   fails_with(replace_once(replace_once(good, "POINTS 257", "POINTS 200"), "WIDTH 257", "WIDTH 200"), "uncompressed size");
   fails_with(replace_once(good_ascii, "POINTS 257", "POINTS 256").replace(good_ascii.find("WIDTH 257"), 9, "WIDTH 256"),
              "more data lines");
+  // An ascii header promising half a billion points over one data line: "truncated", without
+  // first reserving gigabytes for them (found by the readers fuzzer).
+  fails_with("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 555555553\nHEIGHT 1\nDATA ascii\n0 0 1\n", "truncated");
   fails_with(replace_once(good, "SIZE 4 4 4", "SIZE 4 4 3"), "impossible SIZE");
   fails_with(replace_once(good, "TYPE F F F", "TYPE F F Q"), "TYPE must be");
   fails_with(replace_once(good, "FIELDS x y z", "FIELDS x y w"), "no 'z' field");

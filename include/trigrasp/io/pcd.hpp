@@ -258,7 +258,9 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
   if (h.encoding == PcdEncoding::Ascii) {
     // Parse all numbers first (so that a short or over-long file fails before any point is kept).
     std::vector<double> values;
-    values.reserve(h.points * h.record_values);
+    // No more than the data can hold (a number takes two bytes at least, with its separator):
+    // a header may promise far more points than the file has.
+    values.reserve(std::min(h.points * h.record_values, data.size() / 2 + 1));
     std::size_t pos = 0, line_no = 0;
     while (pos < data.size()) {
       std::size_t end = data.find('\n', pos);
