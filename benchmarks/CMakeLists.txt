@@ -54,3 +54,10 @@ if(TARGET trigrasp::ik)
   add_executable(trigrasp_bench_budget bench_budget.cpp)
   target_link_libraries(trigrasp_bench_budget PRIVATE trigrasp::ik trigrasp_project_options)
 endif()
+
+# The evaluation harness: plan on single views of the YCB meshes, judge on the complete meshes.
+if(TARGET trigrasp::io AND TARGET trigrasp::ik)
+  add_executable(trigrasp_eval eval_harness.cpp)
+  target_link_libraries(trigrasp_eval PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
+  target_compile_definitions(trigrasp_eval PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
+endif()

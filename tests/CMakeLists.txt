@@ -23,6 +23,7 @@ add_executable(trigrasp_tests
   test_urdf_input.cpp
   test_arm.cpp
   test_pipeline.cpp
+  test_eval.cpp
   test_version.cpp)
 target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
   trigrasp_project_options)
@@ -32,7 +33,7 @@ doctest_discover_tests(trigrasp_tests)
 
 # Tests on the third-party data (../shared/data): their own executable, disabled, loudly, when
 # the data folder is missing, so that a missing folder never passes for a green run.
-add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp test_data_urdf.cpp)
+add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp test_data_urdf.cpp test_data_eval.cpp)
 target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -148,12 +148,16 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
     const auto q = random_joints(hand, rng);
     for (int j = 0; j < p.joints; ++j) x[6 + static_cast<std::size_t>(j)] = q[j];
 
-    std::vector<double> g(x.size()), gc(4 * x.size()), ge(9 * x.size());
+    p.clearance = HandIk<H>(hand).clearance_for(p.object);
+    REQUIRE(!p.clearance.empty());
+    const std::size_t m = p.clearance.size();
+    std::vector<double> g(x.size()), gc(4 * x.size()), ge(9 * x.size()), gk(m * x.size()), k0(m);
     std::array<double, 4> c{};
     std::array<double, 9> e{};
     p.objective(x.data(), g.data());
     p.constraints(c.data(), x.data(), gc.data());
     p.pad_equalities(e.data(), x.data(), ge.data());
+    p.phalanges_outside(k0.data(), x.data(), gk.data());
     const double h = 1e-6;
     for (int k = 0; k < n; ++k) {
       auto xp = x, xm = x;
@@ -168,6 +172,16 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
         const double fdc = (cp[static_cast<std::size_t>(i)] - cm[static_cast<std::size_t>(i)]) / (2 * h);
         const double an = gc[static_cast<std::size_t>(i * n + k)];
         worst = std::max(worst, std::abs(fdc - an) / (1.0 + std::abs(an)));
+      }
+      // The clearance constraints (their joint columns are central differences inside; the
+      // palm-pose columns analytic): both against differences of the whole constraint.
+      std::vector<double> kp(m), km(m);
+      p.phalanges_outside(kp.data(), xp.data(), nullptr);
+      p.phalanges_outside(km.data(), xm.data(), nullptr);
+      for (std::size_t i = 0; i < m; ++i) {
+        const double fdk = (kp[i] - km[i]) / (2 * h);
+        const double an = gk[i * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)];
+        worst = std::max(worst, std::abs(fdk - an) / (1.0 + std::abs(an)));
       }
       std::array<double, 9> ep{}, em{};
       p.pad_equalities(ep.data(), xp.data(), nullptr);

@@ -13,7 +13,9 @@
 //      hand's poses, hand and arm IK solved together from the arm's closest approach;
 //   6. the ranked grasps, with the reason and the stage when there are none.
 // Ranking (independent of thread timing): grasps whose hand IK succeeded and whose palm pose the
-// arm reaches come first, by hand IK cost (sum_i 1 + z_i . n_i); costs within `cost_tie` of the
+// arm reaches come first; among them, those whose palm and phalanges stay clear of the object's
+// ellipsoid (within `max_intrusion`; the ellipsoid completes the single view by symmetry) before
+// those that do not; then by hand IK cost (sum_i 1 + z_i . n_i); costs within `cost_tie` of the
 // best count as equal, and among those the highest manipulability comes first; remaining ties by
 // candidate order (shape, then search rank) and manipulator order.
 // Frames: the cloud is in the frame whose pose in the robot's root frame is `cloud_to_root`
@@ -88,6 +90,9 @@ struct PlanOptions {
   int hand_arm_rounds = 2;                      ///< hand IK restarts from the arm's closest pose when it reaches none
   bool joint_hand_arm = true;                   ///< then, still none: solve hand and arm together
   double max_extent = 3.0;                      ///< metres: a larger cloud is refused (millimetres?)
+  /// metres: grasps whose palm or phalanges go deeper into the object's ellipsoid (the single
+  /// view completed by symmetry) rank after the grasps that stay clear.
+  double max_intrusion = 0.002;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -125,6 +130,7 @@ struct PlanOptions {
     detail::require_positive(w, "time_budget", time_budget);
     if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
     detail::require_non_negative(w, "cost_tie", cost_tie);
+    if (std::isnan(max_intrusion)) detail::throw_invalid(w, "max_intrusion", max_intrusion, "must not be NaN");
     if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
     detail::require_positive(w, "max_extent", max_extent);
     detail::require_non_negative(w, "front_end_points_per_second", front_end_points_per_second);
@@ -160,6 +166,9 @@ struct Grasp {
   double arm_position_error = 0.0, arm_orientation_error = 0.0;
   double manipulability = 0.0;
   std::string arm_reason;
+  /// Metres the palm and phalanx capsules (not the distal ones, whose pads touch) go into the
+  /// object's ellipsoid, the completed single view (<= 0: clear).
+  double intrusion = 0.0;
 
   bool usable() const { return hand_ik_success && reachable; }
 };
@@ -202,30 +211,71 @@ namespace detail {
 template <class M>
 concept HasArm = !std::is_same_v<decltype(std::declval<M>().arm), NoArm>;
 
-/// The object's ellipsoid from the cloud's finite points (root frame), regularised by (1 mm)^2
-/// so that a flat patch still gives one.
+/// The object's ellipsoid (root frame) from a single view: the cloud's finite points and their
+/// mirror images through the plane, normal to the viewing direction, at the depth of the
+/// deepest visible points (the 99th percentile, against outliers). A single view shows only the
+/// front of the object; its covariance alone gives a flat ellipsoid in front of the true centre,
+/// and a palm kept outside it can sit inside the unseen back. The mirror assumes the object is
+/// about as deep behind its visible rim as in front of it (exact for a sphere). Regularised by
+/// (1 mm)^2 so that a flat patch still gives one.
 template <class Cloud>
-Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t n = 0;
+Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root) {
+  std::vector<Eigen::Vector3d> points;
   const std::size_t size = cloud_size(cloud);
+  points.reserve(size);
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < size; ++i) {
     if (cloud_point_finite(cloud, i)) {
-      mean += to_root * cloud_point(cloud, i);
-      ++n;
+      points.push_back(to_root * cloud_point(cloud, i));
+      mean += points.back();
     }
   }
-  mean /= static_cast<double>(n);
+  mean /= static_cast<double>(points.size());
+  Eigen::Vector3d view = mean - viewpoint_root;
+  view = view.norm() > 1e-9 ? Eigen::Vector3d(view.normalized()) : Eigen::Vector3d::UnitZ();
+  std::vector<double> depth(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) depth[i] = (points[i] - mean).dot(view);
+  std::vector<double> sorted = depth;
+  const std::size_t k99 = std::min(sorted.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(sorted.size())));
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k99), sorted.end());
+  const double rim = std::max(0.0, sorted[k99]);
+  // Each point p and its mirror image p + 2 (rim - depth) view.
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < points.size(); ++i) centre += 2.0 * points[i] + 2.0 * (rim - depth[i]) * view;
+  centre /= 2.0 * static_cast<double>(points.size());
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < size; ++i) {
-    if (cloud_point_finite(cloud, i)) {
-      const Eigen::Vector3d d = to_root * cloud_point(cloud, i) - mean;
-      cov += d * d.transpose();
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d a = points[i] - centre;
+    const Eigen::Vector3d b = points[i] + 2.0 * (rim - depth[i]) * view - centre;
+    cov += a * a.transpose() + b * b.transpose();
+  }
+  cov /= 2.0 * static_cast<double>(points.size());
+  cov += Eigen::Matrix3d::Identity() * 1e-6;
+  return Ellipsoid::from_covariance(centre, cov);
+}
+
+/// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
+/// ellipsoid (metres, along the ray from its centre; <= 0: clear). The capsules that end at a
+/// pad centre are left out: the pads touch the object by design.
+template <class Hand>
+double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object) {
+  const typename HandIk<Hand>::Joints q = joints;
+  const auto tips = hand.fingertips(q);
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const Capsule& c : hand.capsules(q)) {
+    bool ends_at_pad = false;
+    for (const auto& t : tips) ends_at_pad = ends_at_pad || (c.b - t.position).norm() < 1e-6 || (c.a - t.position).norm() < 1e-6;
+    if (ends_at_pad) continue;
+    const int steps = std::max(1, static_cast<int>(std::ceil((c.b - c.a).norm() / 0.002)));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
+      const double r = (p - object.centre).norm();
+      const double level = object.level(p);
+      const double outside = level > 0.0 ? r * (1.0 - 1.0 / std::sqrt(level)) : -1.0;  // signed, along the ray
+      worst = std::max(worst, c.radius - outside);
     }
   }
-  cov /= static_cast<double>(n);
-  cov += Eigen::Matrix3d::Identity() * 1e-6;
-  return Ellipsoid::from_covariance(mean, cov);
+  return worst;
 }
 
 /// The planner on every point of `cloud` (plan_with thins first); t0 is when the call began.
@@ -335,7 +385,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
 
   // 4 and 5. Hand IK for every candidate and manipulator, then arm IK; tasks in a fixed order,
   // each independent, so the result does not depend on the threads.
-  const Ellipsoid object = detail::cloud_ellipsoid(cloud, options.cloud_to_root);
+  const Ellipsoid object = detail::cloud_ellipsoid(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint);
   constexpr std::size_t kManipulators = sizeof...(Manipulators);
   const std::size_t tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(tasks);
@@ -455,6 +505,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
       g.arm_name = "none";
     }
+    if (g.hand_ik_success) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object);
     solved[task] = std::move(g);
   };
   {
@@ -478,8 +529,11 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
 
   // 6. Ranking.
-  std::stable_sort(result.grasps.begin(), result.grasps.end(), [](const Grasp& a, const Grasp& b) {
+  const double max_intrusion = options.max_intrusion;
+  auto clear = [max_intrusion](const Grasp& g) { return g.intrusion <= max_intrusion; };
+  std::stable_sort(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
+    if (clear(a) != clear(b)) return clear(a);
     if (a.hand_ik_success != b.hand_ik_success) return a.hand_ik_success;
     return a.hand_ik_cost < b.hand_ik_cost;
   });
@@ -487,8 +541,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   while (usable < result.grasps.size() && result.grasps[usable].usable()) ++usable;
   if (usable > 1) {
     const double tie = result.grasps[0].hand_ik_cost + options.cost_tie;
+    const bool first_clear = clear(result.grasps[0]);
     std::size_t band = 0;
-    while (band < usable && result.grasps[band].hand_ik_cost <= tie) ++band;
+    while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) == first_clear) ++band;
     std::stable_sort(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
                      [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
   }

@@ -93,6 +93,10 @@ struct HandIkOptions {
   int screened_keep = 2;             ///< assignments finished per pass after screening
   int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
+  /// Keep the phalanges' and the palm's capsule end points outside the object's ellipsoid grown
+  /// by their radii (not the ends of the capsules that end at a pad, which touch by design).
+  /// Gradients in the finger joints by central differences of the capsules.
+  bool phalanx_clearance = false;
 
   void validate() const {
     const char* w = "HandIkOptions";
@@ -192,6 +196,13 @@ struct HandIkProblem {
   std::array<Eigen::Vector3d, 3> normal{};  ///< per finger: outward unit normal
   Ellipsoid object;
   Eigen::Vector3d palm_centre = Eigen::Vector3d::Zero();  ///< palm frame
+  /// Capsule end points kept outside `grown` (the object's ellipsoid grown by their radius).
+  struct ClearancePoint {
+    std::size_t capsule = 0;
+    bool end_b = false;
+    Ellipsoid grown;
+  };
+  std::vector<ClearancePoint> clearance;
   Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
   double tolerance = 1e-3;
   int evaluations = 0;
@@ -308,6 +319,49 @@ struct HandIkProblem {
     result[0] = all[3];
     if (grad) std::copy(all_grad.begin() + 3 * variables(), all_grad.begin() + 4 * variables(), grad);
   }
+  /// Each clearance point outside its grown ellipsoid: 1 - level(p) <= 0. The joint derivatives
+  /// of the capsule end points come from central differences (the hand model gives analytic
+  /// Jacobians for the pads only); those in the palm pose are analytic.
+  void phalanges_outside(double* result, const double* x, double* grad) const {
+    const Pose s = pose(x);
+    const std::vector<Capsule> caps = hand->capsules(s.q);
+    auto point = [](const std::vector<Capsule>& c, const ClearancePoint& k) { return k.end_b ? c[k.capsule].b : c[k.capsule].a; };
+    const int nv = variables();
+    const std::size_t m = clearance.size();
+    std::vector<std::vector<Capsule>> plus, minus;
+    constexpr double h = 1e-6;
+    if (grad) {
+      std::fill(grad, grad + m * static_cast<std::size_t>(nv), 0.0);
+      for (int j = 0; j < joints; ++j) {
+        Joints qp = s.q, qm = s.q;
+        qp[j] += h;
+        qm[j] -= h;
+        plus.push_back(hand->capsules(qp));
+        minus.push_back(hand->capsules(qm));
+      }
+    }
+    for (std::size_t k = 0; k < m; ++k) {
+      const Ellipsoid& e = clearance[k].grown;
+      const Eigen::Vector3d o = point(caps, clearance[k]);
+      const Eigen::Vector3d c = s.p + s.rotation * o;
+      const Eigen::Vector3d ac = e.inverse_shape * (c - e.centre);
+      result[k] = 1.0 - (c - e.centre).dot(ac);
+      if (grad) {
+        double* g = grad + k * static_cast<std::size_t>(nv);
+        const Eigen::RowVector3d dc = -2.0 * ac.transpose();
+        for (int a = 0; a < 3; ++a) g[a] = dc[a];
+        const Eigen::RowVector3d dw = -dc * s.rotation * skew(o) * s.jr;
+        for (int a = 0; a < 3; ++a) g[3 + a] = dw[a];
+        for (int j = 0; j < joints; ++j) {
+          const Eigen::Vector3d d = (point(plus[static_cast<std::size_t>(j)], clearance[k]) - point(minus[static_cast<std::size_t>(j)], clearance[k])) / (2.0 * h);
+          g[6 + j] = dc * (s.rotation * d);
+        }
+      }
+    }
+  }
+  static void nlopt_phalanges_outside(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
+    static_cast<const HandIkProblem*>(self)->phalanges_outside(result, x, grad);
+  }
   static void nlopt_pad_equalities(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
     static_cast<const HandIkProblem*>(self)->pad_equalities(result, x, grad);
   }
@@ -397,12 +451,21 @@ class HandIk {
     options_.validate();
     palm_centre_ = detail::palm_centre_of(hand_);
     palm_radius_ = detail::palm_radius_of(hand_);
+    find_clearance_points();
     measure_pad_spans();
   }
 
   /// Per pair of fingers (thumb-index, thumb-middle, index-middle), the range of distances (m)
   /// between their pad centres over the joint limits, sampled at construction.
   const std::array<std::pair<double, double>, 3>& pad_spans() const { return spans_; }
+
+  /// The capsule end points kept outside `object` grown by their radii when
+  /// HandIkOptions::phalanx_clearance is on.
+  std::vector<typename detail::HandIkProblem<H>::ClearancePoint> clearance_for(const Ellipsoid& object) const {
+    std::vector<typename detail::HandIkProblem<H>::ClearancePoint> out;
+    for (const auto& c : clearance_points_) out.push_back({c.capsule, c.end_b, detail::inflated(object, c.radius)});
+    return out;
+  }
 
   const H& hand() const { return hand_; }
   const HandIkOptions& options() const { return options_; }
@@ -471,6 +534,7 @@ class HandIk {
       problem.joints = nq;
       problem.object = palm_clearance;
       problem.palm_centre = palm_centre_;
+      if (options_.phalanx_clearance) problem.clearance = clearance_for(object);
       problem.tolerance = options_.position_tolerance;
       const HandState<N> tips0 = hand_.fingertips(q0);
       std::array<Eigen::Vector3d, 3> tip_positions;
@@ -512,6 +576,11 @@ class HandIk {
       } else {
         const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
         nlopt_add_inequality_mconstraint(opt.get(), 4, &detail::HandIkProblem<H>::nlopt_constraints, &st.problem, tol.data());
+      }
+      std::vector<double> clearance_tol(st.problem.clearance.size(), 1e-6);
+      if (!st.problem.clearance.empty()) {
+        nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(clearance_tol.size()), &detail::HandIkProblem<H>::nlopt_phalanges_outside,
+                                         &st.problem, clearance_tol.data());
       }
       nlopt_set_xtol_rel(opt.get(), options_.xtol_rel);
       nlopt_set_ftol_abs(opt.get(), options_.ftol_abs);
@@ -636,6 +705,32 @@ class HandIk {
     return ea < eb;
   }
 
+  // The capsule end points to keep clear: every end of every capsule, except both ends of a
+  // capsule that ends at a pad centre (the distal phalanx lies on the surface by design, its
+  // joint too), and each shared end once.
+  void find_clearance_points() {
+    const Joints q = 0.5 * (hand_.lower_limits() + hand_.upper_limits());
+    const auto caps = hand_.capsules(q);
+    const auto tips = hand_.fingertips(q);
+    auto at_pad = [&](const Eigen::Vector3d& p) {
+      return std::any_of(tips.begin(), tips.end(), [&](const auto& t) { return (t.position - p).norm() < 1e-6; });
+    };
+    // The distal joints (the far ends of the capsules that end at a pad) lie on the surface too.
+    std::vector<Eigen::Vector3d> taken;
+    for (const auto& c : caps) {
+      if (at_pad(c.b)) taken.push_back(c.a);
+      if (at_pad(c.a)) taken.push_back(c.b);
+    }
+    for (std::size_t k = 0; k < caps.size(); ++k) {
+      if (at_pad(caps[k].a) || at_pad(caps[k].b)) continue;
+      for (bool end_b : {false, true}) {
+        const Eigen::Vector3d p = end_b ? caps[k].b : caps[k].a;
+        if (std::any_of(taken.begin(), taken.end(), [&](const Eigen::Vector3d& t) { return (t - p).norm() < 1e-6; })) continue;
+        taken.push_back(p);
+        clearance_points_.push_back({k, end_b, caps[k].radius});
+      }
+    }
+  }
   void measure_pad_spans() {
     Rng rng(12345);
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
@@ -674,6 +769,12 @@ class HandIk {
   HandIkOptions options_;
   Eigen::Vector3d palm_centre_;
   double palm_radius_ = 0.0;
+  struct ClearanceEnd {
+    std::size_t capsule;
+    bool end_b;
+    double radius;
+  };
+  std::vector<ClearanceEnd> clearance_points_;
   std::array<std::pair<double, double>, 3> spans_{};
 };
 

@@ -19,7 +19,8 @@
 //     "pad_positions": [[x,y,z]] x3, "position_errors": [num] x3, "force_normal_angles": [num] x3,
 //     "hand_ik_success": bool, "hand_ik_reason": string,
 //     "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
-//     "arm_orientation_error": num, "manipulability": num, "arm_reason": string } ]
+//     "arm_orientation_error": num, "manipulability": num, "arm_reason": string,
+//     "intrusion": num (metres into the object's completed ellipsoid; <= 0 clear) } ]
 // }
 #pragma once
 
@@ -104,7 +105,8 @@ inline std::string to_json(const PlanResult& r) {
       << ",\n     \"hand_ik_success\": " << (g.hand_ik_success ? "true" : "false") << ", \"hand_ik_reason\": " << json_string(g.hand_ik_reason)
       << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"reachable\": " << (g.reachable ? "true" : "false")
       << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
-      << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason) << "}";
+      << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason)
+      << ", \"intrusion\": " << json_number(g.intrusion) << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();

@@ -197,19 +197,44 @@ struct View {
   std::size_t dropped_grazing = 0;       ///< pixels dropped for grazing incidence
 };
 
+namespace detail {
+/// Records the hit at distance `t` along the unit ray `d` from the camera, with outward unit
+/// `normal`: dropped (and counted) at a grazing angle, otherwise moved along its own ray by the
+/// depth noise. Shared by every renderer so that all of them see alike.
+inline void record_hit(View& view, const Camera& camera, const NoiseModel& noise, Rng& rng, const Eigen::Vector3d& d, double t,
+                       const Eigen::Vector3d& normal, int shape) {
+  if (-d.dot(normal) < std::cos(noise.max_incidence) - 1e-12) {
+    ++view.dropped_grazing;
+    return;
+  }
+  // Depth along the optical axis, and its noise.
+  const double z = t * d.dot(camera.rotation.col(2));
+  double sigma_z = noise.depth_sigma;
+  if (noise.disparity_sigma_px > 0.0) {
+    sigma_z = std::hypot(sigma_z, z * z * noise.disparity_sigma_px / (camera.focal_px() * noise.baseline));
+  }
+  const double noisy_t = sigma_z > 0.0 ? t * (z + rng.normal(0.0, sigma_z)) / z : t;
+  view.points.push_back(camera.position + noisy_t * d);
+  view.normals.push_back(normal);
+  view.shape_index.push_back(shape);
+}
+
+/// The unit ray, world frame, through the centre of pixel (u, v).
+inline Eigen::Vector3d pixel_ray(const Camera& camera, int u, int v) {
+  const double f = camera.focal_px();
+  const Eigen::Vector3d ray_cam((u - 0.5 * (camera.width - 1)) / f, (v - 0.5 * (camera.height - 1)) / f, 1.0);
+  return (camera.rotation * ray_cam).normalized();
+}
+}  // namespace detail
+
 /// Renders the visible surface of `shapes` seen by `camera`. `stride_px` casts every k-th pixel.
 inline View render(const std::vector<Shape>& shapes, const Camera& camera, const NoiseModel& noise = {},
                    std::uint64_t seed = 1, int stride_px = 1) {
   View view;
   Rng rng(seed);
-  const double f = camera.focal_px();
-  const double cx = 0.5 * (camera.width - 1);
-  const double cy = 0.5 * (camera.height - 1);
-  const double cos_max = std::cos(noise.max_incidence);
   for (int v = 0; v < camera.height; v += stride_px) {
     for (int u = 0; u < camera.width; u += stride_px) {
-      const Eigen::Vector3d ray_cam((u - cx) / f, (v - cy) / f, 1.0);
-      const Eigen::Vector3d d = (camera.rotation * ray_cam).normalized();
+      const Eigen::Vector3d d = detail::pixel_ray(camera, u, v);
       std::optional<RayHit> best;
       int best_shape = -1;
       for (std::size_t s = 0; s < shapes.size(); ++s) {
@@ -219,21 +244,7 @@ inline View render(const std::vector<Shape>& shapes, const Camera& camera, const
           best_shape = static_cast<int>(s);
         }
       }
-      if (!best) continue;
-      if (-d.dot(best->normal) < cos_max - 1e-12) {
-        ++view.dropped_grazing;
-        continue;
-      }
-      // Depth along the optical axis, and its noise; the point moves along its own ray.
-      const double z = best->t * d.dot(camera.rotation.col(2));
-      double sigma_z = noise.depth_sigma;
-      if (noise.disparity_sigma_px > 0.0) {
-        sigma_z = std::hypot(sigma_z, z * z * noise.disparity_sigma_px / (f * noise.baseline));
-      }
-      const double t = sigma_z > 0.0 ? best->t * (z + rng.normal(0.0, sigma_z)) / z : best->t;
-      view.points.push_back(camera.position + t * d);
-      view.normals.push_back(best->normal);
-      view.shape_index.push_back(best_shape);
+      if (best) detail::record_hit(view, camera, noise, rng, d, best->t, best->normal, best_shape);
     }
   }
   return view;

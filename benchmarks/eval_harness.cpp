@@ -1,0 +1,53 @@
+// The evaluation harness (issue: the method on real objects): every YCB mesh in
+// <data>/meshes that has a shared view, placed in front of the iCub as its view 0 places it
+// (<data>/views/<object>_v0.json), turned to --views headings, each seen with --seeds noise
+// seeds by the single-view sensor; the planner plans on the view alone, and each grasp is judged
+// on the complete mesh (trigrasp/eval/mesh_judge.hpp). Prints a Markdown table like the paper's
+// Tables I and II, then the failures grouped by reason.
+//
+//   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
+//
+// --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept out of the object's
+// ellipsoid during the hand IK; off by default).
+//
+// Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
+#include "shared_data.hpp"
+
+#include <trigrasp/eval/harness.hpp>
+#include <trigrasp/io/obj.hpp>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+using namespace trigrasp;
+
+
+int main(int argc, char** argv) {
+  std::string data_dir = TRIGRASP_BENCH_DATA_DIR, only;
+  eval::HarnessOptions options;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--views") && i + 1 < argc) options.views = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) options.seeds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--objects") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
+    else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
+    else data_dir = argv[i];
+  }
+  std::vector<eval::Trial> all;
+  for (const auto& pcd : bench::view_files(data_dir)) {
+    const std::string stem = pcd.stem().string();
+    if (stem.size() < 3 || stem.substr(stem.size() - 3) != "_v0") continue;
+    const std::string object = stem.substr(0, stem.size() - 3);
+    if (!only.empty() && only.find("," + object + ",") == std::string::npos) continue;
+    const eval::ViewPlacement placement = eval::read_view_placement((pcd.parent_path() / (stem + ".json")).string());
+    const io::TriangleMesh mesh = io::read_obj((std::filesystem::path(data_dir) / placement.mesh).string());
+    const auto trials = eval::evaluate_object(object, mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
+    std::fprintf(stderr, "%s: %zu trials\n", object.c_str(), trials.size());
+    all.insert(all.end(), trials.begin(), trials.end());
+  }
+  std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, iCub (both hands and arms), phalanx clearance %s\n\n",
+              options.views, options.seeds, options.mu, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
+  std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
+}

@@ -1,0 +1,219 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The evaluation harness: an object mesh placed in front of the iCub, turned to `views` headings
+// about the vertical, each seen once from the robot's eyes by the single-view sensor with
+// stereo-like noise for each of `seeds` seeds; the planner plans on the view, and the grasp is
+// judged on the complete mesh (mesh_judge.hpp). Results come back per trial and as a Markdown
+// table like the paper's Tables I and II.
+// Frames: root (x backwards, y right, z up); metres, radians, seconds.
+#pragma once
+
+#include "../pipeline.hpp"
+#include "../sensor/mesh_view.hpp"
+#include "mesh_judge.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <tuple>
+#include <vector>
+
+namespace trigrasp::eval {
+
+struct HarnessOptions {
+  int views = 8;                  ///< headings, evenly spaced over a turn
+  int seeds = 3;                  ///< sensor noise and planner seeds per view
+  double mu = 0.6;                ///< friction, for the planner and the judge
+  PlanOptions plan{};             ///< viewpoint, mu and seed are set per trial
+  JudgeOptions judge{};           ///< mu is set from `mu`
+  sensor::NoiseModel noise = [] {
+    sensor::NoiseModel n;
+    n.disparity_sigma_px = 0.3;  // as the shared views were made
+    n.max_incidence = 78.0 * std::numbers::pi / 180.0;
+    return n;
+  }();
+};
+
+struct Trial {
+  std::string object;
+  int view = 0;
+  std::uint64_t seed = 0;
+  std::size_t points = 0;          ///< in the single view
+  bool search_found = false;       ///< a force-closure triplet was found
+  bool planned = false;            ///< the planner returned a usable grasp
+  bool success = false;            ///< planned, and the judge accepts it on the mesh
+  std::string failure;             ///< the planner's stage and reason, or the judge's
+  int shape = -1;                  ///< of the chosen grasp
+  double mean_distance = 0.0;      ///< metres: the hand IK's pad-to-target error, mean of 3
+  double mean_angle = 0.0;         ///< radians: force-normal angle, mean of 3 (pi is ideal)
+  double seconds = 0.0;            ///< plan() wall clock
+  Judgement judgement;
+};
+
+namespace detail {
+/// Calls f(manipulator) for the manipulator at `index` of the tuple.
+template <std::size_t I = 0, class Tuple, class F>
+void with_manipulator(const Tuple& t, std::size_t index, F&& f) {
+  if constexpr (I < std::tuple_size_v<Tuple>) {
+    if (index == I) f(std::get<I>(t));
+    else with_manipulator<I + 1>(t, index, f);
+  }
+}
+}  // namespace detail
+
+/// A shared view's placement (../shared/data/views/<object>_v<k>.json): the mesh it shows (path
+/// under the data folder) and the transform from mesh coordinates to the root frame.
+struct ViewPlacement {
+  std::string mesh;
+  Eigen::Isometry3d mesh_to_root = Eigen::Isometry3d::Identity();
+};
+
+/// Reads the "mesh" string and the 16 numbers of "mesh_to_root" (row by row) from a view's JSON.
+/// Throws std::runtime_error when either is missing.
+inline ViewPlacement read_view_placement(const std::string& json_path) {
+  std::ifstream in(json_path);
+  if (!in) throw std::runtime_error("trigrasp::eval::read_view_placement: cannot open '" + json_path + "'");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  ViewPlacement v;
+  const std::size_t key = text.find("\"mesh\"");
+  const std::size_t open = key == std::string::npos ? key : text.find('"', text.find(':', key) + 1);
+  const std::size_t close = open == std::string::npos ? open : text.find('"', open + 1);
+  if (close == std::string::npos) throw std::runtime_error(json_path + ": no \"mesh\"");
+  v.mesh = text.substr(open + 1, close - open - 1);
+  std::size_t at = text.find("\"mesh_to_root\"");
+  if (at == std::string::npos) throw std::runtime_error(json_path + ": no \"mesh_to_root\"");
+  const char* p = text.c_str() + text.find('[', at);
+  Eigen::Matrix4d m;
+  for (int k = 0; k < 16; ++k) {
+    while (*p && !(std::isdigit(static_cast<unsigned char>(*p)) || *p == '-' || *p == '.')) ++p;
+    char* end = nullptr;
+    m(k / 4, k % 4) = std::strtod(p, &end);
+    if (end == p) throw std::runtime_error(json_path + ": \"mesh_to_root\" is not 16 numbers");
+    p = end;
+  }
+  v.mesh_to_root.matrix() = m;
+  return v;
+}
+
+/// Runs the trials for one object: `mesh_to_root` places the mesh for heading 0.
+template <class Manipulators>
+std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Eigen::Vector3d>& vertices,
+                                   const std::vector<Eigen::Vector3i>& triangles, const Eigen::Isometry3d& mesh_to_root,
+                                   const Manipulators& manipulators, const HarnessOptions& options) {
+  Eigen::AlignedBox3d box;
+  for (const auto& v : vertices) box.extend(mesh_to_root * v);
+  const Eigen::Vector3d centre = box.center();
+  std::vector<Trial> trials;
+  for (int k = 0; k < options.views; ++k) {
+    const double heading = 2.0 * std::numbers::pi * k / options.views;
+    const Eigen::Isometry3d placed =
+        Eigen::Translation3d(centre) * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ()) * Eigen::Translation3d(-centre) * mesh_to_root;
+    const MeshDistance truth(vertices, triangles, placed);
+    const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+    for (int s = 0; s < options.seeds; ++s) {
+      Trial t;
+      t.object = name;
+      t.view = k;
+      t.seed = static_cast<std::uint64_t>(1000 * k + s + 1);
+      const sensor::View view = sensor::render_mesh(vertices, triangles, placed, camera, options.noise, t.seed);
+      t.points = view.points.size();
+      PlanOptions po = options.plan;
+      po.viewpoint = camera.position;
+      po.mu = options.mu;
+      po.seed = t.seed;
+      const auto t0 = std::chrono::steady_clock::now();
+      const PlanResult r = view.points.size() >= 3 ? plan_with(view.points, po, manipulators) : PlanResult{};
+      t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      for (const auto& sr : r.searches) t.search_found = t.search_found || sr.found();
+      t.planned = r.found();
+      if (!t.planned) {
+        t.failure = view.points.size() < 3 ? "empty view" : std::string(to_string(r.failed_stage)) + ": " + r.reason;
+        trials.push_back(t);
+        continue;
+      }
+      const Grasp& g = r.best();
+      t.shape = g.shape;
+      for (int f = 0; f < 3; ++f) {
+        t.mean_distance += g.position_error[static_cast<std::size_t>(f)] / 3.0;
+        t.mean_angle += g.force_normal_angle[static_cast<std::size_t>(f)] / 3.0;
+      }
+      JudgeOptions jo = options.judge;
+      jo.mu = options.mu;
+      jo.arm = po.arm_ik;
+      detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
+      t.success = t.judgement.success();
+      t.failure = t.success ? "" : "judged on the mesh: " + t.judgement.failure();
+      trials.push_back(t);
+    }
+  }
+  return trials;
+}
+
+/// A Markdown table, one row per object and one overall: trials, views with a force-closure
+/// triplet, shapes chosen, hand IK distance and angle, planner failures, how many planned grasps
+/// pass each judged criterion (pads on the surface, no penetration, force closure on the mesh),
+/// success rate, median time.
+inline std::string markdown_table(const std::vector<Trial>& trials) {
+  std::vector<std::string> objects;
+  for (const auto& t : trials) {
+    if (std::find(objects.begin(), objects.end(), t.object) == objects.end()) objects.push_back(t.object);
+  }
+  objects.push_back("**overall**");
+  std::string out =
+      "| object | trials | FC triplet found | shapes chosen (0/1/2/3) | IK distance (mm) | IK angle (rad) | planner failures | "
+      "pads on surface | no penetration | FC on mesh | success | median plan (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  char line[512];
+  for (const auto& name : objects) {
+    int n = 0, fc = 0, planned = 0, ok = 0, pads = 0, clear = 0, closure = 0;
+    int shapes[4] = {0, 0, 0, 0};
+    double distance = 0.0, angle = 0.0;
+    std::vector<double> ms;
+    for (const auto& t : trials) {
+      if (name != "**overall**" && t.object != name) continue;
+      ++n;
+      fc += t.search_found;
+      planned += t.planned;
+      ok += t.success;
+      if (t.planned) {
+        if (t.shape >= 0 && t.shape <= 3) ++shapes[t.shape];
+        pads += t.judgement.pads_on_surface;
+        clear += t.judgement.no_penetration;
+        closure += t.judgement.force_closure;
+        distance += t.mean_distance;
+        angle += t.mean_angle;
+      }
+      ms.push_back(t.seconds * 1e3);
+    }
+    std::sort(ms.begin(), ms.end());
+    const double median = ms.empty() ? 0.0 : ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %d/%d/%d/%d | %.3f | %.2f | %d | %d | %d | %d | %d of %d (%.0f%%) | %.1f |\n",
+                  name.c_str(), n, fc, shapes[0], shapes[1], shapes[2], shapes[3], planned ? 1e3 * distance / planned : 0.0,
+                  planned ? angle / planned : 0.0, n - planned, pads, clear, closure, ok, n, n ? 100.0 * ok / n : 0.0, median);
+    out += line;
+  }
+  return out;
+}
+
+/// The failures, grouped: how many trials failed for each reason (the first 90 characters of it).
+inline std::string failure_summary(const std::vector<Trial>& trials) {
+  std::map<std::string, int> counts;
+  for (const auto& t : trials) {
+    if (!t.success) counts[t.object + ": " + t.failure.substr(0, 90)]++;
+  }
+  std::string out;
+  for (const auto& [why, count] : counts) out += "- " + std::to_string(count) + " x " + why + "\n";
+  return out;
+}
+
+}  // namespace trigrasp::eval

@@ -1,0 +1,49 @@
+// The evaluation harness's smoke test on a real YCB mesh (the full harness is
+// benchmarks/eval_harness.cpp): two headings of the apple, one seed. The sensor's points lie on
+// the mesh; the harness plans on each view and judges every planned grasp on the mesh.
+#include "support/data.hpp"
+
+#include <trigrasp/eval/harness.hpp>
+#include <trigrasp/io/obj.hpp>
+
+#include <doctest/doctest.h>
+
+using namespace trigrasp;
+
+TEST_CASE("evaluation harness smoke test: the apple at two headings, planned on the view, judged on the mesh") {
+  const eval::ViewPlacement placement = eval::read_view_placement(trigrasp::test::data_file("views/apple_v0.json"));
+  CHECK(placement.mesh == "meshes/ycb_013_apple_1200faces.obj");
+  const io::TriangleMesh mesh = io::read_obj(trigrasp::test::data_file(placement.mesh));
+
+  // A noise-free view of the real mesh lies on it.
+  const eval::MeshDistance truth(mesh.vertices, mesh.triangles, placement.mesh_to_root);
+  const auto camera = sensor::icub_eyes_looking_at(truth.bounds().center());
+  const sensor::View clean = sensor::render_mesh(mesh.vertices, mesh.triangles, placement.mesh_to_root, camera);
+  REQUIRE(clean.points.size() > 1000);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < clean.points.size(); i += 7) worst = std::max(worst, truth.nearest(clean.points[i]).distance);
+  CHECK(worst < 1e-9);
+
+  eval::HarnessOptions options;
+  options.views = 2;
+  options.seeds = 1;
+  const auto trials = eval::evaluate_object("apple", mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
+  REQUIRE(trials.size() == 2);
+  for (const auto& t : trials) {
+    CHECK(t.points > 1000);
+    CHECK(t.search_found);  // the apple always has force-closure triplets at mu 0.6
+    if (t.planned) {
+      // The judge's contacts are mesh points (heading 0 is the placement itself).
+      if (t.view == 0) {
+        for (const auto& c : t.judgement.actual_contacts) CHECK(truth.nearest(c.position).distance < 1e-9);
+      }
+      CHECK(t.success == t.judgement.success());
+    } else {
+      CHECK_FALSE(t.failure.empty());
+    }
+  }
+  const std::string table = eval::markdown_table(trials);
+  CHECK(table.find("| apple | 2 |") != std::string::npos);
+  CHECK(table.find("**overall**") != std::string::npos);
+  MESSAGE(table << eval::failure_summary(trials));
+}

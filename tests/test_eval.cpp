@@ -1,0 +1,152 @@
+// The mesh sensor, the judge's mesh queries and the judge itself, checked against analytic
+// shapes: a box is exactly a 12-triangle mesh, so rendering and distances must agree with the
+// analytic box to rounding; the judge's penetration depth is known in closed form when a box
+// sits on the palm capsule's axis. And the planner's object ellipsoid, completed from a single
+// view, against the sphere it saw.
+#include <trigrasp/eval/mesh_judge.hpp>
+#include <trigrasp/sensor/mesh_view.hpp>
+
+#include <doctest/doctest.h>
+
+#include <numbers>
+
+using namespace trigrasp;
+
+namespace {
+
+struct Mesh {
+  std::vector<Eigen::Vector3d> vertices;
+  std::vector<Eigen::Vector3i> triangles;
+};
+
+// An axis-aligned box mesh of half extents h, centred at the origin, wound counter-clockwise
+// seen from outside (or the other way round when `inward`).
+Mesh box_mesh(const Eigen::Vector3d& h, bool inward = false) {
+  Mesh m;
+  for (int i = 0; i < 8; ++i) m.vertices.emplace_back((i & 1 ? 1 : -1) * h.x(), (i & 2 ? 1 : -1) * h.y(), (i & 4 ? 1 : -1) * h.z());
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (const auto& q : quads) {
+    m.triangles.emplace_back(q[0], q[1], q[2]);
+    m.triangles.emplace_back(q[0], q[2], q[3]);
+  }
+  if (inward) {
+    for (auto& t : m.triangles) std::swap(t[1], t[2]);
+  }
+  return m;
+}
+
+double box_sdf(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
+  const Eigen::Vector3d d = p.cwiseAbs() - h;
+  return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
+}
+
+}  // namespace
+
+TEST_CASE("a box mesh renders the points and normals of the analytic box, whichever way it winds") {
+  const Eigen::Vector3d h(0.03, 0.02, 0.04);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(-0.3, 0.02, -0.05);
+  sensor::Box box;
+  box.centre = pose.translation();
+  box.rotation = pose.linear();
+  box.half_extents = h;
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(box.centre);
+  const sensor::View analytic = sensor::render({box}, camera);
+  for (bool inward : {false, true}) {
+    const Mesh m = box_mesh(h, inward);
+    const sensor::View mesh = sensor::render_mesh(m.vertices, m.triangles, pose, camera);
+    REQUIRE(mesh.points.size() > 1000);
+    // Pixels exactly on an outline may fall either way: the counts agree to a few.
+    CHECK(std::abs(static_cast<double>(mesh.points.size()) - static_cast<double>(analytic.points.size())) <= 0.002 * analytic.points.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < mesh.points.size(); ++i) {
+      worst = std::max(worst, std::abs(box_sdf(pose.inverse() * mesh.points[i], h)));
+      const Eigen::Vector3d local = pose.linear().transpose() * mesh.normals[i];
+      // The outward normal of a face of an axis-aligned box is a signed axis.
+      CHECK(local.cwiseAbs().maxCoeff() == doctest::Approx(1.0));
+      const int axis = [&] { int a = 0; local.cwiseAbs().maxCoeff(&a); return a; }();
+      const Eigen::Vector3d p = pose.inverse() * mesh.points[i];
+      CHECK(local[axis] * p[axis] > 0.0);
+    }
+    CHECK(worst < 1e-12);
+  }
+}
+
+TEST_CASE("mesh distances and inside tests are exact on a box mesh") {
+  const Eigen::Vector3d h(0.03, 0.02, 0.04);
+  const Mesh m = box_mesh(h);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(0.1, -0.2, 0.3);
+  const eval::MeshDistance mesh(m.vertices, m.triangles, pose);
+  Rng rng(5);
+  int inside = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d local(rng.uniform(-0.06, 0.06), rng.uniform(-0.05, 0.05), rng.uniform(-0.07, 0.07));
+    const Eigen::Vector3d p = pose * local;
+    const double exact = box_sdf(local, h);
+    CHECK(mesh.signed_distance(p) == doctest::Approx(exact).epsilon(1e-9).scale(1e-3));
+    CHECK(mesh.inside(p) == (exact < 0.0));
+    inside += exact < 0.0;
+    const auto near = mesh.nearest(p);
+    CHECK(box_sdf(pose.inverse() * near.point, h) == doctest::Approx(0.0).scale(1e-3).epsilon(1e-9));
+  }
+  CHECK(inside > 200);  // both sides were tried
+  // Just outside the middle of the +x face: the nearest normal is the face's.
+  const auto near = mesh.nearest(pose * Eigen::Vector3d(0.035, 0.001, -0.002));
+  CHECK((near.normal - pose.linear().col(0)).norm() < 1e-12);
+  CHECK(near.distance == doctest::Approx(0.005));
+}
+
+TEST_CASE("the judge measures a capsule's penetration in closed form and flags pads off the surface") {
+  // A small box centred on the palm capsule's midpoint, the hand at rest: the capsule's axis
+  // passes through the box's centre, 10 mm inside, so the palm goes r + 10 mm deep.
+  const IcubRightHand hand;
+  const Eigen::Matrix<double, 8, 1> q = 0.5 * (hand.lower_limits() + hand.upper_limits());
+  const Capsule palm = hand.capsules(q).front();
+  REQUIRE(std::string(palm.part) == "palm");
+  const Eigen::Vector3d h(0.01, 0.01, 0.01);
+  const Mesh m = box_mesh(h);
+  Eigen::Isometry3d place = Eigen::Isometry3d::Identity();
+  place.translation() = 0.5 * (palm.a + palm.b);
+  const eval::MeshDistance mesh(m.vertices, m.triangles, place);
+  Grasp g;
+  g.hand_joints = q;
+  g.palm_in_root = Eigen::Isometry3d::Identity();
+  const Manipulator<IcubRightHand, NoArm> manipulator{"right", hand, NoArm{}, Eigen::Isometry3d::Identity()};
+  eval::JudgeOptions o;
+  o.capsule_step = (palm.b - palm.a).norm() / 10.0;  // the midpoint is a sample
+  const eval::Judgement j = eval::judge(g, manipulator, mesh, o);
+  CHECK(j.joint_limits);
+  CHECK(j.worst_penetration == doctest::Approx(palm.radius + 0.01).epsilon(1e-9));
+  CHECK(j.deepest_part == "palm");
+  CHECK_FALSE(j.no_penetration);
+  CHECK_FALSE(j.pads_on_surface);  // the pads are nowhere near this box
+  CHECK_FALSE(j.success());
+  CHECK(j.failure().find("pad off the surface") != std::string::npos);
+  // Joints out of their limits are the first failure named.
+  g.hand_joints[0] = hand.upper_limits()[0] + 0.1;
+  CHECK(eval::judge(g, manipulator, mesh, o).failure() == "joint limits");
+}
+
+TEST_CASE("the object ellipsoid completes a single view of a sphere by symmetry") {
+  const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
+  const double radius = 0.035;
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  const sensor::View view = sensor::render({sensor::Sphere{centre, radius}}, camera);
+  const Ellipsoid e = detail::cloud_ellipsoid(view.points, Eigen::Isometry3d::Identity(), camera.position);
+  // The mirror of the visible cap about the plane of its rim is the hidden cap: centre and
+  // semi-axes close to the sphere's. The cap a camera at distance D sees is a little under a
+  // hemisphere (its rim R^2 / D = 2.7 mm in front of the centre), and the rim is taken at the
+  // 99th percentile of depth: the centre comes out a few millimetres toward the camera.
+  const double toward_camera = (centre - e.centre).dot((centre - camera.position).normalized());
+  CHECK(toward_camera > 0.0);
+  CHECK((e.centre - centre).norm() < 0.008);
+  // The covariance of the visible cap alone puts the centre far in front (the old ellipsoid).
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& p : view.points) mean += p / static_cast<double>(view.points.size());
+  CHECK((mean - centre).norm() > 2.0 * (e.centre - centre).norm());
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(e.inverse_shape);
+  for (int k = 0; k < 3; ++k) CHECK(1.0 / std::sqrt(es.eigenvalues()[k]) == doctest::Approx(radius).epsilon(0.15));
+}
