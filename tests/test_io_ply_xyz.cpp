@@ -80,6 +80,12 @@ TEST_CASE("PLY: broken files get a clear error") {
       "element face 1\nproperty list char int vertex_indices\nend_header\n";
   fails_with(parse(face_header + std::string(1, static_cast<char>(-67)) + std::string(12, '\0')), "negative or runs past the end");
   fails_with(parse(face_header + std::string(1, static_cast<char>(100)) + std::string(12, '\0')), "negative or runs past the end");
+  // Five billion records of an element without properties, or of more than the data holds: no
+  // endless loop (found by the readers fuzzer).
+  fails_with(parse("ply\nformat binary_big_endian 1.0\nelement extra 5006000600\nelement vertex 1\nproperty float x\n"
+                   "property float y\nproperty float z\nend_header\n" + std::string(12, '\0') + "x"), "more data");
+  fails_with(parse("ply\nformat binary_big_endian 1.0\nelement vertex 5006000600\nproperty float x\nproperty float y\n"
+                   "property float z\nend_header\n" + std::string(12, '\0')), "more than the data holds");
   fails_with(parse(ascii.substr(0, ascii.size() - 30)), "");  // a cut line or a missing one: either error
   fails_with(parse(std::string(ascii).replace(ascii.find("element vertex 300"), 18, "element vertex 301")), "truncated");
   fails_with(parse(std::string(ascii).replace(ascii.find("element vertex 300"), 18, "element vertex 299")), "more data");

@@ -235,6 +235,13 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
   const bool big = format == PlyFormat::BinaryBigEndian;
   const auto* raw = reinterpret_cast<const unsigned char*>(bytes.data());
   for (const auto& e : elements) {
+    // Each record takes at least this many bytes: a count beyond what is left is a lie, found
+    // before looping over it (and an element without properties has nothing to read).
+    std::size_t least = 0;
+    for (const auto& p : e.properties) least += static_cast<std::size_t>(p.list ? p.count_size : p.size);
+    if (least == 0) continue;
+    if (e.count > (bytes.size() - std::min(pos, bytes.size())) / least)
+      detail::io_error("read_ply", where, "truncated: element '" + e.name + "' declares " + std::to_string(e.count) + " records, more than the data holds");
     for (std::size_t i = 0; i < e.count; ++i) {
       values.assign(e.properties.size(), 0.0);
       for (std::size_t k = 0; k < e.properties.size(); ++k) {
