@@ -9,6 +9,8 @@
 
 #include <doctest/doctest.h>
 
+#include <chrono>
+#include <limits>
 #include <map>
 #include <thread>
 
@@ -241,6 +243,48 @@ TEST_CASE("plan: no grasp is a result with a stage and a reason") {
     CHECK(r.failed_stage == PlanStage::Search);
     CHECK(r.reason.find("no force-closure triplet") != std::string::npos);
   }
+}
+
+TEST_CASE("plan: degenerate clouds are a clear empty result, never a crash or a hang") {
+  const PlanOptions o;
+  auto check_empty = [&](const std::vector<Eigen::Vector3d>& cloud, PlanStage stage, const char* words) {
+    const PlanResult r = plan(cloud, o);
+    CHECK_FALSE(r.found());
+    CHECK(r.failed_stage == stage);
+    CHECK(r.reason.find(words) != std::string::npos);
+    MESSAGE(std::string(to_string(r.failed_stage)) << ": " << r.reason);
+  };
+  // One point repeated a thousand times: no neighbourhood has a plane.
+  check_empty(std::vector<Eigen::Vector3d>(1000, kObject), PlanStage::Normals, "without a surface (coincident or collinear points)");
+  // Points on a line: no plane either.
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 500; ++i) line.push_back(kObject + Eigen::Vector3d(0, 0.0002 * i, 0));
+  check_empty(line, PlanStage::Normals, "without a surface (coincident or collinear points)");
+  // Three points: too sparse for any normal.
+  check_empty({kObject, kObject + Eigen::Vector3d(0.01, 0, 0), kObject + Eigen::Vector3d(0, 0.01, 0)}, PlanStage::Normals, "too sparse");
+  // NaN and Inf among good points are skipped and counted; the rest is planned as without them.
+  const Scene scene = scenes()[0];
+  const auto view = view_of(scene.shape);
+  std::vector<Eigen::Vector3d> dirty = view.points;
+  const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 50; ++i) dirty.push_back(i % 2 ? Eigen::Vector3d(nan, 0, 0) : Eigen::Vector3d(0, inf, -inf));
+  PlanOptions so = options_for(scene);
+  so.time_budget = 30.0;
+  const PlanResult clean = plan(view.points, so), with_bad = plan(dirty, so);
+  CHECK(with_bad.cloud_points == dirty.size());
+  CHECK(with_bad.finite_points == view.points.size());
+  REQUIRE(clean.found());
+  REQUIRE(with_bad.found());
+  CHECK(same_grasp(clean.best(), with_bad.best()));
+  // A budget that is over before it starts: a prompt result with a reason, not a hang.
+  so.time_budget = 1e-9;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult late = plan(view.points, so);
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 2.0);
+  CHECK_FALSE(late.found());
+  CHECK(late.deadline_hit);
+  CHECK_FALSE(late.reason.empty());
+  MESSAGE("1 ns budget: " << std::string(to_string(late.failed_stage)) << ": " << late.reason);
 }
 
 TEST_CASE("plan: bad input is an error before any work") {

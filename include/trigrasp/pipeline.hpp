@@ -339,9 +339,16 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     return result;
   };
   if (contacts.size() < 3) {
-    return finish(PlanStage::Normals, "fewer than 3 sampled points with a valid normal (" + std::to_string(contacts.size()) + " of " +
-                                          std::to_string(sample.size()) + "); the cloud is too sparse for a " +
-                                          std::to_string(options.normal_radius * 1e3) + " mm normal radius");
+    std::string why = "fewer than 3 sampled points with a valid normal (" + std::to_string(contacts.size()) + " of " +
+                      std::to_string(sample.size()) + "): ";
+    if (normals.degenerate_count > normals.too_few_neighbours_count) {
+      why += std::to_string(normals.degenerate_count) + " have neighbourhoods without a surface (coincident or collinear points)";
+    } else {
+      why += "the cloud is too sparse for a " + std::to_string(options.normal_radius * 1e3) + " mm normal radius (" +
+             std::to_string(normals.too_few_neighbours_count) + " with fewer than " + std::to_string(options.normal_min_neighbours) +
+             " neighbours)";
+    }
+    return finish(PlanStage::Normals, why);
   }
 
   // 3. The search, one run per shape.
