@@ -28,36 +28,23 @@ if(TRIGRASP_BENCHMARK_AGAINST_PCL)
     ${TRIGRASP_PCL_LIBRARIES})
 endif()
 
-# Paper sec. V-A on the shared views and milk.pcd: a plain executable that prints tables.
-if(TARGET trigrasp::io)
-  add_executable(trigrasp_bench_search_paper bench_search_paper.cpp)
-  target_link_libraries(trigrasp_bench_search_paper PRIVATE trigrasp::io trigrasp_project_options)
-  target_compile_definitions(trigrasp_bench_search_paper PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
-endif()
+# Plain executables that print tables; those on the shared data get its folder compiled in.
+# trigrasp_plain_benchmark(<target> <source> <data: ON|OFF> <targets it links>...)
+function(trigrasp_plain_benchmark name source uses_data)
+  foreach(dependency IN LISTS ARGN)
+    if(NOT TARGET ${dependency})
+      return()  # an optional component is missing: this benchmark is not built
+    endif()
+  endforeach()
+  add_executable(${name} ${source})
+  target_link_libraries(${name} PRIVATE ${ARGN} trigrasp_project_options)
+  if(uses_data)
+    target_compile_definitions(${name} PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
+  endif()
+endfunction()
 
-# Hand IK on triplets found on the shared views (paper Table II): a plain executable.
-if(TARGET trigrasp::io AND TARGET trigrasp::ik)
-  add_executable(trigrasp_bench_hand_ik bench_hand_ik.cpp)
-  target_link_libraries(trigrasp_bench_hand_ik PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
-  target_compile_definitions(trigrasp_bench_hand_ik PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
-endif()
-
-# The whole planner on the shared views and milk.pcd: a plain executable.
-if(TARGET trigrasp::io AND TARGET trigrasp::ik)
-  add_executable(trigrasp_bench_pipeline bench_pipeline.cpp)
-  target_link_libraries(trigrasp_bench_pipeline PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
-  target_compile_definitions(trigrasp_bench_pipeline PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
-endif()
-
-# plan()'s budget on dense clouds under load: a plain executable.
-if(TARGET trigrasp::ik)
-  add_executable(trigrasp_bench_budget bench_budget.cpp)
-  target_link_libraries(trigrasp_bench_budget PRIVATE trigrasp::ik trigrasp_project_options)
-endif()
-
-# The evaluation harness: plan on single views of the YCB meshes, judge on the complete meshes.
-if(TARGET trigrasp::io AND TARGET trigrasp::ik)
-  add_executable(trigrasp_eval eval_harness.cpp)
-  target_link_libraries(trigrasp_eval PRIVATE trigrasp::io trigrasp::ik trigrasp_project_options)
-  target_compile_definitions(trigrasp_eval PRIVATE TRIGRASP_BENCH_DATA_DIR="${TRIGRASP_DATA_DIR}")
-endif()
+trigrasp_plain_benchmark(trigrasp_bench_search_paper bench_search_paper.cpp ON trigrasp::io)              # paper sec. V-A
+trigrasp_plain_benchmark(trigrasp_bench_hand_ik bench_hand_ik.cpp ON trigrasp::io trigrasp::ik)           # paper Table II
+trigrasp_plain_benchmark(trigrasp_bench_pipeline bench_pipeline.cpp ON trigrasp::io trigrasp::ik)         # the whole planner
+trigrasp_plain_benchmark(trigrasp_bench_budget bench_budget.cpp OFF trigrasp::ik)                         # the budget under load
+trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik)                     # judged on complete meshes
