@@ -52,6 +52,7 @@ struct Trial {
   bool planned = false;            ///< the planner returned a usable grasp
   bool success = false;            ///< planned, and the judge accepts it on the mesh
   std::string failure;             ///< the planner's stage and reason, or the judge's
+  std::string failure_kind;        ///< the same without its numbers, for grouping
   int shape = -1;                  ///< of the chosen grasp
   double mean_distance = 0.0;      ///< metres: the hand IK's pad-to-target error, mean of 3
   double mean_angle = 0.0;         ///< radians: force-normal angle, mean of 3 (pi is ideal)
@@ -139,6 +140,8 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       t.planned = r.found();
       if (!t.planned) {
         t.failure = view.points.size() < 3 ? "empty view" : std::string(to_string(r.failed_stage)) + ": " + r.reason;
+        // The reason's first clause names the cause; what follows it is detail.
+        t.failure_kind = t.failure.substr(0, std::min(t.failure.find(" ("), t.failure.find(':', t.failure.find(':') + 1)));
         trials.push_back(t);
         continue;
       }
@@ -154,6 +157,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
       t.failure = t.success ? "" : "judged on the mesh: " + t.judgement.failure();
+      t.failure_kind = t.success ? "" : "judged on the mesh: " + t.judgement.failure_kind();
       trials.push_back(t);
     }
   }
@@ -205,14 +209,37 @@ inline std::string markdown_table(const std::vector<Trial>& trials) {
   return out;
 }
 
-/// The failures, grouped: how many trials failed for each reason (the first 90 characters of it).
+/// The failures, grouped by kind over all objects: how many trials failed so, and on which
+/// objects; for penetrations, the median depth.
 inline std::string failure_summary(const std::vector<Trial>& trials) {
-  std::map<std::string, int> counts;
+  struct Group {
+    int count = 0;
+    std::map<std::string, int> objects;
+    std::vector<double> depths;
+  };
+  std::map<std::string, Group> groups;
   for (const auto& t : trials) {
-    if (!t.success) counts[t.object + ": " + t.failure.substr(0, 90)]++;
+    if (t.success) continue;
+    Group& g = groups[t.failure_kind];
+    ++g.count;
+    ++g.objects[t.object];
+    if (t.failure_kind.find("penetration") != std::string::npos) g.depths.push_back(t.judgement.worst_penetration);
   }
   std::string out;
-  for (const auto& [why, count] : counts) out += "- " + std::to_string(count) + " x " + why + "\n";
+  for (auto& [kind, g] : groups) {
+    out += "- " + std::to_string(g.count) + " x " + kind;
+    if (!g.depths.empty()) {
+      std::sort(g.depths.begin(), g.depths.end());
+      out += ", median depth " + std::to_string(static_cast<int>(std::lround(1e3 * g.depths[g.depths.size() / 2]))) + " mm";
+    }
+    out += " (";
+    bool first = true;
+    for (const auto& [object, n] : g.objects) {
+      out += (first ? "" : ", ") + object + " " + std::to_string(n);
+      first = false;
+    }
+    out += ")\n";
+  }
   return out;
 }
 

@@ -181,7 +181,17 @@ struct Judgement {
   double manipulability = 0.0;              ///< sqrt(det(J J^T)) at the returned arm joints (1 without an arm)
 
   bool success() const { return pads_on_surface && no_penetration && force_closure && joint_limits && arm_reaches && not_singular; }
-  /// The first criterion that failed, in the order above ("" on success).
+  /// The first criterion that failed, without its numbers ("" on success): for grouping.
+  std::string failure_kind() const {
+    if (!joint_limits) return "joint limits";
+    if (!arm_reaches) return "arm does not reach";
+    if (!not_singular) return "singular arm";
+    if (!pads_on_surface) return "pad off the surface";
+    if (!no_penetration) return "penetration (" + deepest_part + ")";
+    if (!force_closure) return "not force closure on the mesh";
+    return "";
+  }
+  /// The first criterion that failed, in the order above, with its numbers ("" on success).
   std::string failure() const {
     if (!joint_limits) return "joint limits";
     if (!arm_reaches) return "arm does not reach";

@@ -95,7 +95,8 @@ struct HandIkOptions {
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
   /// Keep the phalanges' and the palm's capsule end points outside the object's ellipsoid grown
   /// by their radii (not the ends of the capsules that end at a pad, which touch by design).
-  /// Gradients in the finger joints by central differences of the capsules.
+  /// Gradients in the finger joints by central differences of the capsules. Off by default: the
+  /// IK then fails on many triplets (the planner solves those again without it) and takes longer.
   bool phalanx_clearance = false;
 
   void validate() const {
