@@ -263,9 +263,7 @@ double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const 
   const auto tips = hand.fingertips(q);
   double worst = -std::numeric_limits<double>::infinity();
   for (const Capsule& c : hand.capsules(q)) {
-    bool ends_at_pad = false;
-    for (const auto& t : tips) ends_at_pad = ends_at_pad || (c.b - t.position).norm() < 1e-6 || (c.a - t.position).norm() < 1e-6;
-    if (ends_at_pad) continue;
+    if (is_pad_centre(c.a, tips) || is_pad_centre(c.b, tips)) continue;
     const int steps = std::max(1, static_cast<int>(std::ceil((c.b - c.a).norm() / 0.002)));
     for (int k = 0; k <= steps; ++k) {
       const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
@@ -401,22 +399,17 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const auto hand_iks = std::apply(
       [&](const auto&... man) { return std::make_tuple(HandIk<std::decay_t<decltype(man.hand)>>(man.hand, options.hand_ik)...); },
       manipulators);
-  // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved again
-  // without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
-  HandIkOptions without_clearance = options.hand_ik;
-  without_clearance.phalanx_clearance = false;
-  const auto fallback_iks = std::apply(
-      [&](const auto&... man) { return std::make_tuple(HandIk<std::decay_t<decltype(man.hand)>>(man.hand, without_clearance)...); },
-      manipulators);
+
   // One task: hand IK of one candidate with one manipulator, then its arm IK.
-  auto solve_one = [&](const auto& man, const auto& hand_ik, const auto& fallback_ik, std::size_t m, const Candidate& cand, double left,
-                       std::size_t task) {
+  auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task) {
     using M = std::decay_t<decltype(man)>;
     const Triplet triplet = contacts.triplet(cand.indices);
     const auto th = Clock::now();
     auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left));
+    // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
+    // again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
     if (options.hand_ik.phalanx_clearance && !hand_solutions.front().success() && remaining() > 0.0)
-      hand_solutions = fallback_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, remaining()));
+      hand_solutions = hand_ik.without_phalanx_clearance().solve_all(triplet, object, std::min(options.hand_ik.time_budget, remaining()));
     hand_seconds[task] = since(th);
     Grasp g;
     for (std::size_t f = 0; f < 3; ++f) {
@@ -533,9 +526,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
         const double left = remaining();
         if (left <= 0.0) continue;
         [&]<std::size_t... I>(std::index_sequence<I...>) {
-          ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), std::get<I>(fallback_iks), m, candidates[c], left, task)
-                   : void()),
-           ...);
+          ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task) : void()), ...);
         }(std::index_sequence_for<Manipulators...>{});
       }
     });

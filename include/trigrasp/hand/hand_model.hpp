@@ -49,6 +49,16 @@ struct FingertipState {
 template <int N>
 using HandState = std::array<FingertipState<N>, 3>;
 
+/// True when `p` (palm frame, metres) is one of the pad centres of `tips`: the ends of the distal
+/// capsules, which touch the object by design and are left out of collision checks.
+template <int N>
+bool is_pad_centre(const Eigen::Vector3d& p, const HandState<N>& tips) {
+  for (const auto& t : tips) {
+    if ((t.position - p).norm() < 1e-6) return true;
+  }
+  return false;
+}
+
 /// A segment with a radius (metres), palm frame: the coarse collision model of palm and phalanges.
 struct Capsule {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();

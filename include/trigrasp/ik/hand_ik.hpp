@@ -468,6 +468,13 @@ class HandIk {
     return out;
   }
 
+  /// This solver with phalanx clearance off; what the constructor measured is kept, not redone.
+  HandIk without_phalanx_clearance() const {
+    HandIk copy = *this;
+    copy.options_.phalanx_clearance = false;
+    return copy;
+  }
+
   const H& hand() const { return hand_; }
   const HandIkOptions& options() const { return options_; }
 
@@ -713,9 +720,7 @@ class HandIk {
     const Joints q = 0.5 * (hand_.lower_limits() + hand_.upper_limits());
     const auto caps = hand_.capsules(q);
     const auto tips = hand_.fingertips(q);
-    auto at_pad = [&](const Eigen::Vector3d& p) {
-      return std::any_of(tips.begin(), tips.end(), [&](const auto& t) { return (t.position - p).norm() < 1e-6; });
-    };
+    auto at_pad = [&](const Eigen::Vector3d& p) { return is_pad_centre(p, tips); };
     // The distal joints (the far ends of the capsules that end at a pad) lie on the surface too.
     std::vector<Eigen::Vector3d> taken;
     for (const auto& c : caps) {
