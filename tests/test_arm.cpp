@@ -12,7 +12,8 @@
 using namespace trigrasp;
 
 #define TRIGRASP_TEST_ARMS IcubArm<Side::Right>, IcubArm<Side::Left>, IcubArm<Side::Right, IcubArmVersion::V2>, \
-                           IcubArm<Side::Left, IcubArmVersion::V1_7>
+                           IcubArm<Side::Left, IcubArmVersion::V1_7>, IcubArm<Side::Right, IcubArmVersion::V2_5>, \
+                           IcubArm<Side::Left, IcubArmVersion::V2_5>
 
 namespace {
 template <class A>

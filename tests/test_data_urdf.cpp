@@ -222,7 +222,7 @@ TEST_CASE("URDF hands: broken input is a clear error") {
   CHECK_THROWS_AS((void)hand.fingertips(Eigen::VectorXd::Zero(3)), std::invalid_argument);
 }
 
-TEST_CASE("the compiled-in iCub arms (v2) match the iCub URDF from root_link to the hand frame") {
+TEST_CASE("the compiled-in iCub arms: v2 near the iCub URDF, v2.5 on it, root_link to the hand frame") {
   for (const Side side : {Side::Right, Side::Left}) {
     const std::string s = side == Side::Right ? "r" : "l";
     const UrdfArm urdf = UrdfArm::from_file(data_file("urdf/iCubGazeboV2_5_visuomanip.model.urdf"), "root_link", s + "_hand_dh_frame");
@@ -256,6 +256,27 @@ TEST_CASE("the compiled-in iCub arms (v2) match the iCub URDF from root_link to 
     CHECK(sum / trials < 8e-3);
     CHECK(worst < 0.012);
     CHECK(worst_angle < 1e-4);
+    // The V2_5 model is that URDF's arm: the same comparison over the URDF's own joint space,
+    // within 0.01 mm and 1e-5 rad, and the same joint limits.
+    const auto v25 = [&](const Eigen::Matrix<double, 10, 1>& qq) {
+      return side == Side::Right ? IcubArm<Side::Right, IcubArmVersion::V2_5>{}.end_effector(qq)
+                                 : IcubArm<Side::Left, IcubArmVersion::V2_5>{}.end_effector(qq);
+    };
+    const Eigen::Matrix<double, 10, 1> lo25 = IcubArm<Side::Right, IcubArmVersion::V2_5>{}.lower_limits();
+    const Eigen::Matrix<double, 10, 1> hi25 = IcubArm<Side::Right, IcubArmVersion::V2_5>{}.upper_limits();  // both sides alike
+    CHECK((lo25 - urdf.lower_limits()).cwiseAbs().maxCoeff() < 1e-3);
+    CHECK((hi25 - urdf.upper_limits()).cwiseAbs().maxCoeff() < 1e-3);
+    double worst25 = 0.0, worst25_angle = 0.0;
+    for (int k = 0; k < trials; ++k) {
+      Eigen::Matrix<double, 10, 1> q;
+      for (int j = 0; j < 10; ++j) q[j] = urdf.lower_limits()[j] + rng.uniform() * (urdf.upper_limits()[j] - urdf.lower_limits()[j]);
+      const Eigen::Isometry3d a = v25(q), b = urdf.end_effector(Eigen::VectorXd(q));
+      worst25 = std::max(worst25, (a.translation() - b.translation()).norm());
+      worst25_angle = std::max(worst25_angle, Eigen::AngleAxisd(a.linear().transpose() * b.linear()).angle());
+    }
+    MESSAGE(s << " arm v2.5 vs URDF: worst " << worst25 * 1e3 << " mm, worst angle " << worst25_angle << " rad");
+    CHECK(worst25 < 1e-5);
+    CHECK(worst25_angle < 1e-5);
     // The URDF arm's own Jacobian against finite differences.
     Eigen::VectorXd q = 0.5 * (urdf.lower_limits() + urdf.upper_limits());
     const auto j = urdf.jacobian(q);

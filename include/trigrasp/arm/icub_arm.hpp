@@ -9,6 +9,14 @@
 // changes rows 7 and 9. iKin's shoulder and elbow cable constraints are linear_constraints()
 // (on by default; `with_cable_constraints = false` drops them).
 // Numbers: ../shared/reference/robot-kinematics.md (robotology/icub-main, BSD-3).
+//
+// V2_5 is the robot of robotology/icub-models' iCubGazeboV2_5 URDF (CC BY-SA 4.0), whose arm is
+// not iKin's v2: fitted to that URDF's chain from root_link to the hand frame over its joint
+// space (residual below 1e-7 m and 1e-6 rad), it has a 6.8 mm longer upper arm (row 5
+// d 0.15906), a shorter shoulder offset (row 3 d 0.106989), forearm 0.1423, and a hand frame
+// at (0.059234, 0.0016948, 0.0250567) m from the wrist yaw axis where v2 has (0.0625, 0,
+// 0.02598); its joint limits are the URDF's. That is why v2 differs from the URDF by up to
+// 10 mm (mean 7 mm) rather than the reference's 6 mm (tests/test_data_urdf.cpp).
 #pragma once
 
 #include "../hand/hand_model.hpp"
@@ -20,7 +28,12 @@
 
 namespace trigrasp {
 
-enum class IcubArmVersion : std::uint8_t { V1, V1_7, V2 };
+enum class IcubArmVersion : std::uint8_t {
+  V1,    ///< iKin's default (hardware 1.0)
+  V1_7,  ///< iKin v1.7: longer forearm (row 7)
+  V2,    ///< iKin v2: rows 7 and 9
+  V2_5,  ///< the iCubGazeboV2_5 URDF of robotology/icub-models (see the header comment)
+};
 
 template <Side S = Side::Right, IcubArmVersion V = IcubArmVersion::V1>
 class IcubArm {
@@ -32,7 +45,22 @@ class IcubArm {
     constexpr double pi = std::numbers::pi, deg = pi / 180.0;
     const double d7 = V == IcubArmVersion::V1 ? 0.1373 : 0.1413;
     const double d9 = V == IcubArmVersion::V2 ? 0.02598 : 0.016;
-    if constexpr (S == Side::Right) {
+    if constexpr (V == IcubArmVersion::V2_5) {
+      // Fitted to the URDF (header comment); the left arm mirrors the right as in iKin, with
+      // the URDF's 0.3 mm wrist offset (row 8) on the left only.
+      constexpr double sign = S == Side::Right ? 1.0 : -1.0;
+      links_ = {{{0.032, 0, pi / 2, 0},
+                 {0, -0.0054975, pi / 2, -pi / 2},
+                 {-sign * 0.0233647, -0.1428, sign * pi / 2, -sign * 105 * deg},
+                 {0, -sign * 0.1069891, sign * pi / 2, -sign * pi / 2},
+                 {0, 0, -sign * pi / 2, -pi / 2},
+                 {-sign * 0.015, -sign * 0.15906, -pi / 2, S == Side::Right ? -105 * deg : 75 * deg},
+                 {sign * 0.015, 0, pi / 2, 0},
+                 {-sign * 7e-6, -sign * 0.1423, pi / 2, -pi / 2},
+                 {0, S == Side::Right ? 0.0 : -0.0003, pi / 2, pi / 2},
+                 {0.059234, sign * 0.0250567, 0, S == Side::Right ? pi : 0.0}}};
+      tool_.translation() << 0, 0.0016948, 0;
+    } else if constexpr (S == Side::Right) {
       links_ = {{{0.032, 0, pi / 2, 0},
                  {0, -0.0055, pi / 2, -pi / 2},
                  {-0.0233647, -0.1433, pi / 2, -105 * deg},
@@ -57,8 +85,13 @@ class IcubArm {
     }
     base_.linear() << 0, -1, 0, 0, 0, -1, 1, 0, 0;
     base_.translation().setZero();
-    lower_ << -22, -39, -59, -95.5, 0, -37, 5.5, -50, -65, -25;
-    upper_ << 84, 39, 59, 5, 160.8, 100, 106, 50, 10, 25;
+    if constexpr (V == IcubArmVersion::V2_5) {
+      lower_ << -20, -30, -50, -95.5, 0, -37, 15, -60, -80, -20;
+      upper_ << 70, 30, 50, 10, 160.8, 80, 106, 60, 25, 25;
+    } else {
+      lower_ << -22, -39, -59, -95.5, 0, -37, 5.5, -50, -65, -25;
+      upper_ << 84, 39, 59, 5, 160.8, 100, 106, 50, 10, 25;
+    }
     lower_ *= deg;
     upper_ *= deg;
     rest_ << 0, 0, 0, -30, 30, 0, 45, 0, 0, 0;
@@ -66,7 +99,11 @@ class IcubArm {
   }
 
   std::string name() const {
-    return std::string("icub-arm-") + to_string(S) + (V == IcubArmVersion::V1 ? "-v1" : V == IcubArmVersion::V1_7 ? "-v1.7" : "-v2");
+    constexpr const char* version = V == IcubArmVersion::V1     ? "-v1"
+                                    : V == IcubArmVersion::V1_7 ? "-v1.7"
+                                    : V == IcubArmVersion::V2   ? "-v2"
+                                                                : "-v2.5";
+    return std::string("icub-arm-") + to_string(S) + version;
   }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
@@ -76,7 +113,7 @@ class IcubArm {
   Eigen::Isometry3d end_effector(const Joints& q) const {
     Eigen::Isometry3d t = base_;
     for (int k = 0; k < kJoints; ++k) t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
-    return t;
+    return t * tool_;
   }
   /// Geometric Jacobian in the root frame: rows 0-2 linear, 3-5 angular.
   Eigen::Matrix<double, 6, kJoints> jacobian(const Joints& q) const {
@@ -87,6 +124,7 @@ class IcubArm {
       o[static_cast<std::size_t>(k)] = t.translation();
       t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
     }
+    t = t * tool_;
     Eigen::Matrix<double, 6, kJoints> j;
     for (int k = 0; k < kJoints; ++k) {
       j.template block<3, 1>(0, k) = z[static_cast<std::size_t>(k)].cross(t.translation() - o[static_cast<std::size_t>(k)]);
@@ -129,6 +167,7 @@ class IcubArm {
  private:
   std::array<DhLink, kJoints> links_{};
   Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d tool_ = Eigen::Isometry3d::Identity();  ///< iKin's HN: last DH frame to the hand frame
   Joints lower_, upper_, rest_;
   bool cables_;
 };
