@@ -2,7 +2,11 @@
 // frame, 4,700-11,900 points each) and on the real milk.pcd: time per stage and in total (the
 // median over `--repeat` runs per cloud), whether a grasp was found, and why not.
 //
-//   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n]
+//   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n] [--stagnation n]
+//
+// --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
+// the search's time against the cost it reaches ("best cost": the lowest search cost over the
+// shapes, median over the repeats; lower is better).
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
@@ -15,6 +19,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -25,22 +30,25 @@ int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR;
   int repeat = 5;
   unsigned threads = 0;
+  long stagnation = -1;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--stagnation") && i + 1 < argc) stagnation = std::atol(argv[++i]);
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
   files.push_back(std::filesystem::path(data_dir) / "clouds/milk.pcd");
 
-  std::printf("| cloud | points | contacts | sampling ms | normals ms | search ms | hand IK ms | arm IK ms | total ms | grasp |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| cloud | points | contacts | sampling ms | normals ms | search ms | hand IK ms | arm IK ms | total ms | best cost | grasp |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
   std::vector<double> totals, stage[5];
   int found = 0;
   for (const auto& path : files) {
     const io::CloudFile cloud = io::read_pcd(path.string());
     PlanOptions o;
     o.threads = threads;
+    if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
     if (cloud.viewpoint) o.viewpoint = cloud.viewpoint->position;
     if (path.filename() == "milk.pcd") {
       // Camera frame (z forward, 0.7-0.9 m): put the camera at the iCub's eyes looking down at
@@ -55,7 +63,7 @@ int main(int argc, char** argv) {
       o.cloud_to_root = camera;
       o.viewpoint = Eigen::Vector3d::Zero();
     }
-    std::vector<double> t[6];
+    std::vector<double> t[6], best_cost;
     PlanResult last;
     for (int r = 0; r < repeat; ++r) {
       last = plan(cloud.points, o);
@@ -65,16 +73,21 @@ int main(int argc, char** argv) {
       t[3].push_back(last.seconds.hand_ik * 1e3);
       t[4].push_back(last.seconds.arm_ik * 1e3);
       t[5].push_back(last.seconds.total * 1e3);
+      double lowest = std::numeric_limits<double>::infinity();
+      for (const auto& run : last.searches) {
+        if (run.found()) lowest = std::min(lowest, run.best.front().evaluation.cost);
+      }
+      best_cost.push_back(lowest);
     }
     found += last.found();
     totals.push_back(median(t[5]));
     for (int s = 0; s < 5; ++s) stage[s].push_back(median(t[s]));
-    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %s |\n", path.stem().c_str(), cloud.points.size(), last.contacts,
-                median(t[0]), median(t[1]), median(t[2]), median(t[3]), median(t[4]), median(t[5]),
+    std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.4g | %s |\n", path.stem().c_str(), cloud.points.size(),
+                last.contacts, median(t[0]), median(t[1]), median(t[2]), median(t[3]), median(t[4]), median(t[5]), median(best_cost),
                 last.found() ? (last.best().manipulator_label + " hand").c_str() : (std::string("none: ") + to_string(last.failed_stage)).c_str());
     std::fflush(stdout);
   }
-  std::printf("| **median** | | | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %d of %zu |\n", median(stage[0]), median(stage[1]), median(stage[2]),
+  std::printf("| **median** | | | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | | %d of %zu |\n", median(stage[0]), median(stage[1]), median(stage[2]),
               median(stage[3]), median(stage[4]), median(totals), found, files.size());
   std::printf("\n(hand and arm IK times are summed over the IK tasks, which run on the worker threads; total is wall clock)\n");
   return 0;

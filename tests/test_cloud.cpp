@@ -2,11 +2,14 @@
 #include "support/clouds.hpp"
 
 #include <trigrasp/cloud/kdtree.hpp>
+#include <trigrasp/detail/parallel.hpp>
 #include <trigrasp/random.hpp>
 
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <stdexcept>
 #include <limits>
 #include <span>
 #include <vector>
@@ -137,4 +140,27 @@ TEST_CASE("the random generator is reproducible and its distributions are sane")
   std::vector<int> counts(7, 0);
   for (int i = 0; i < 70000; ++i) ++counts[r.below(7)];
   for (int k : counts) CHECK(std::abs(k - 10000) < 400);
+}
+
+// The two parallel loops the library runs its stages on: every index exactly once, whatever the
+// thread count, and an exception from a worker reaches the caller.
+TEST_CASE("parallel loops visit every index exactly once and pass exceptions on") {
+  for (const unsigned threads : {1U, 2U, 3U, 8U}) {
+    for (const std::size_t n : {std::size_t{0}, std::size_t{1}, std::size_t{7}, std::size_t{100}}) {
+      std::vector<std::atomic<int>> chunks(n), queue(n);
+      detail::parallel_for_chunks(n, threads, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) ++chunks[i];
+      });
+      detail::parallel_for_each_index(n, threads, [&](std::size_t i) { ++queue[i]; });
+      for (std::size_t i = 0; i < n; ++i) {
+        CHECK(chunks[i] == 1);
+        CHECK(queue[i] == 1);
+      }
+    }
+    CHECK_THROWS_AS(detail::parallel_for_each_index(50, threads,
+                                                    [](std::size_t i) {
+                                                      if (i == 17) throw std::runtime_error("task 17");
+                                                    }),
+                    std::runtime_error);
+  }
 }

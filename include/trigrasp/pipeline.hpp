@@ -72,6 +72,13 @@ auto icub_manipulators() {
       Manipulator<IcubLeftHand, IcubArm<Side::Left, V>>{"left", IcubLeftHand{}, IcubArm<Side::Left, V>{}, Eigen::Isometry3d::Identity()});
 }
 
+/// The planner's default swarm: Dpso's defaults with a stagnation limit of 150 iterations.
+inline DpsoParameters planner_swarm() {
+  DpsoParameters p;
+  p.stagnation_iterations = 150;
+  return p;
+}
+
 struct PlanOptions {
   Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
@@ -99,7 +106,11 @@ struct PlanOptions {
   /// the options and the point count only, never on timing. 0 turns thinning off.
   double front_end_points_per_second = 5e5;
   std::size_t min_front_end_points = 5000;
-  DpsoParameters swarm{};
+  /// The swarm of each shape's run. The planner stops a run after 150 iterations without a
+  /// better triplet (Dpso's own default: 400): the hand and arm IK need the time, and on the
+  /// shared views the lower limit changed the best triplet on 1 of 19 (mug_v0) while halving
+  /// the search (trigrasp_bench_pipeline --stagnation).
+  DpsoParameters swarm = planner_swarm();
   HandIkOptions hand_ik{};
   ArmIkOptions arm_ik{};
   /// Optional grasp quality (e.g. the Ferrari-Canny epsilon of trigrasp/quality.hpp), root frame.
@@ -520,15 +531,15 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   {
     const unsigned workers = detail::resolve_threads(options.threads);
-    detail::parallel_for_chunks(tasks, workers, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t task = begin; task < end; ++task) {
-        const std::size_t c = task / kManipulators, m = task % kManipulators;
-        const double left = remaining();
-        if (left <= 0.0) continue;
-        [&]<std::size_t... I>(std::index_sequence<I...>) {
-          ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task) : void()), ...);
-        }(std::index_sequence_for<Manipulators...>{});
-      }
+    // Tasks differ in length (an unreachable palm pose costs extra rounds): a shared queue, in
+    // task order, keeps both cores busy; each task's result is its own.
+    detail::parallel_for_each_index(tasks, workers, [&](std::size_t task) {
+      const std::size_t c = task / kManipulators, m = task % kManipulators;
+      const double left = remaining();
+      if (left <= 0.0) return;
+      [&]<std::size_t... I>(std::index_sequence<I...>) {
+        ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task) : void()), ...);
+      }(std::index_sequence_for<Manipulators...>{});
     });
   }
   for (std::size_t task = 0; task < tasks; ++task) {
