@@ -86,6 +86,8 @@ int main(int argc, char** argv) {
 
   HandIkOptions ik_options;
   if (const char* passes = std::getenv("TRIGRASP_IK_PASSES")) ik_options.min_passes = ik_options.starts = std::atoi(passes);
+  if (const char* keep = std::getenv("TRIGRASP_IK_KEEP")) ik_options.screened_keep = std::atoi(keep);
+  if (const char* ev = std::getenv("TRIGRASP_IK_SCREEN")) ik_options.screening_evaluations = std::atoi(ev);
   const HandIk<IcubRightHand> right(IcubRightHand{}, ik_options);
   const HandIk<IcubLeftHand> left(IcubLeftHand{}, ik_options);
   std::map<std::string, Tally> per_object, chosen_per_object;

@@ -35,6 +35,9 @@ void print_help() {
       "  --leaf L            voxel leaf, metres (default 0.01)\n"
       "  --radius R          normal neighbourhood radius, metres (default 0.0065: the fingertip)\n"
       "  --triplets K        triplets kept per grasp shape (default 1)\n"
+      "  --area-fraction F   the search favours triangles up to F x the hand's largest (default 0.5)\n"
+      "  --clearance         keep the palm and phalanges out of the object's ellipsoid in the hand IK\n"
+      "                      (slower; grasps that stay clear of the unseen side more often)\n"
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
       "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
@@ -87,6 +90,10 @@ int main(int argc, char** argv) {
       if (hand != "icub" && hand != "barrett") usage_error("--hand is icub or barrett, not '" + hand + "'");
     } else if (a == "--mu") {
       options.mu = number(i, argc, argv, "--mu");
+    } else if (a == "--area-fraction") {
+      options.area_fraction = number(i, argc, argv, "--area-fraction");
+    } else if (a == "--clearance") {
+      options.hand_ik.phalanx_clearance = true;
     } else if (a == "--seed") {
       options.seed = static_cast<std::uint64_t>(number(i, argc, argv, "--seed"));
     } else if (a == "--budget") {

@@ -87,6 +87,12 @@ struct PlanOptions {
   double voxel_leaf = 0.01;                     ///< metres
   double mu = 0.6;                              ///< friction coefficient
   double shape_weight = 1.0;                    ///< w in d + w s
+  /// The hand-size cost d(T) favours triangles up to this fraction of the hand's largest
+  /// (max_triangle_area; the paper: 1). The paper's failures were triplets too big for the hand;
+  /// judged on the complete meshes, a triangle at the iCub's limit makes the fingers wrap round
+  /// the object and go into it, and half of it gave the most grasps that stay clear
+  /// (trigrasp_eval: 0.4-0.53 best, 1 worst).
+  double area_fraction = 0.5;
   std::vector<int> shapes;                      ///< desired shapes to search; empty: those the hands realise
   std::size_t triplets_per_shape = 1;           ///< K
   std::uint64_t seed = 1;
@@ -134,6 +140,7 @@ struct PlanOptions {
     detail::require_positive(w, "voxel_leaf", voxel_leaf);
     detail::require_positive(w, "mu", mu);
     detail::require_non_negative(w, "shape_weight", shape_weight);
+    if (!(area_fraction > 0.0 && area_fraction <= 1.0)) detail::throw_invalid(w, "area_fraction", area_fraction, "must be in (0, 1]");
     for (int s : shapes) {
       if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
     }
@@ -373,7 +380,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   GraspObjective<SizeCost, ShapeCost> objective;
   objective.mu = options.mu;
   objective.weight = options.shape_weight;
-  if constexpr (requires { objective.size_cost.a_max; }) objective.size_cost.a_max = first_hand.max_triangle_area();
+  if constexpr (requires { objective.size_cost.a_max; }) objective.size_cost.a_max = first_hand.max_triangle_area() * options.area_fraction;
   objective.spacing = first_hand.spacing();
   SearchOptions so;
   so.seed = options.seed;
