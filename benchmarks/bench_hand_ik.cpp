@@ -1,11 +1,12 @@
 // Hand IK on triplets found on real data (paper Table II): for every single view of the YCB
 // meshes (../shared/data/views), the swarm's best triplets for the iCub's shapes (1 and 2, K = 3
-// each, mu 0.6, voxel leaf 1 cm as the authors used), solved with the right and the left iCub hand
+// each, mu 0.6, voxel leaf 1 cm as the authors used, d(T) aimed at the planner's area_fraction of
+// a_max: 0.5; --area-fraction 1 is the paper's), solved with the right and the left iCub hand
 // against the view's ellipsoid. Prints, per object and overall: triplets, IK successes and
 // failures, mean pad-to-target distance (mm), mean angle between each pad's force and the contact
 // normal (rad; pi is ideal), and the median time per triplet and hand (all six finger assignments).
 //
-//   ./build/benchmarks/trigrasp_bench_hand_ik [data_dir]
+//   ./build/benchmarks/trigrasp_bench_hand_ik [data_dir] [--area-fraction F]
 //
 // Paper (IPOPT): 500 ms per triplet; 3.1-4.4 mm; 2.13-2.36 rad. Targets: median under 2 ms per
 // triplet, distance under 1 mm, angle above 2.8 rad.
@@ -15,6 +16,7 @@
 
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/normals.hpp>
+#include <trigrasp/pipeline.hpp>
 #include <trigrasp/sampling.hpp>
 #include <trigrasp/search/dpso.hpp>
 #include <trigrasp/search/shapes.hpp>
@@ -22,6 +24,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <map>
 #include <numeric>
@@ -81,13 +84,16 @@ struct Tally {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const std::string data_dir = argc > 1 ? argv[1] : TRIGRASP_BENCH_DATA_DIR;
+  std::string data_dir = TRIGRASP_BENCH_DATA_DIR;
+  double area_fraction = PlanOptions{}.area_fraction;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
+    else data_dir = argv[i];
+  }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
 
   HandIkOptions ik_options;
   if (const char* passes = std::getenv("TRIGRASP_IK_PASSES")) ik_options.min_passes = ik_options.starts = std::atoi(passes);
-  if (const char* keep = std::getenv("TRIGRASP_IK_KEEP")) ik_options.screened_keep = std::atoi(keep);
-  if (const char* ev = std::getenv("TRIGRASP_IK_SCREEN")) ik_options.screening_evaluations = std::atoi(ev);
   const HandIk<IcubRightHand> right(IcubRightHand{}, ik_options);
   const HandIk<IcubLeftHand> left(IcubLeftHand{}, ik_options);
   std::map<std::string, Tally> per_object, chosen_per_object;
@@ -112,7 +118,9 @@ int main(int argc, char** argv) {
     SearchOptions so;
     so.keep = 3;
     so.seed = 7;
-    const auto results = search_shapes(Dpso{}, contacts, objective_for(IcubRightHand{}, 0.6, 2), realisable_shapes(IcubRightHand{}), so);
+    auto objective = objective_for(IcubRightHand{}, 0.6, 2);
+    objective.size_cost.a_max *= area_fraction;
+    const auto results = search_shapes(Dpso{}, contacts, objective, realisable_shapes(IcubRightHand{}), so);
     // Every IK problem counts in the first table; the view's chosen grasp (the successful
     // solution of lowest cost, as the planner chooses) in the second, like the paper's Table II.
     std::optional<HandIkSolution<8>> chosen;
@@ -130,6 +138,7 @@ int main(int argc, char** argv) {
     if (chosen) chosen_per_object[object].add(*chosen);
     else ++chosen_per_object[object].failed;
   }
+  std::printf("d(T) aimed at %.2f of a_max (%.6f m^2)\n\n", area_fraction, area_fraction * IcubRightHand{}.max_triangle_area());
   std::printf("| object | IK problems (triplet x hand) | solved | failed | mean distance mm | mean angle rad | median ms per triplet |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   Tally all;
