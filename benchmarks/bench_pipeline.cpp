@@ -3,10 +3,12 @@
 // median over `--repeat` runs per cloud), whether a grasp was found, and why not.
 //
 //   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n] [--stagnation n]
+//       [--area-fraction f]
 //
 // --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
 // the search's time against the cost it reaches ("best cost": the lowest search cost over the
-// shapes, median over the repeats; lower is better).
+// shapes, median over the repeats; lower is better). --area-fraction sets PlanOptions::area_fraction
+// (1: the paper's d(T); with --stagnation 400 these are the previous release's search settings).
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
@@ -31,10 +33,12 @@ int main(int argc, char** argv) {
   int repeat = 5;
   unsigned threads = 0;
   long stagnation = -1;
+  double area_fraction = PlanOptions{}.area_fraction;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--stagnation") && i + 1 < argc) stagnation = std::atol(argv[++i]);
+    else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
@@ -49,6 +53,7 @@ int main(int argc, char** argv) {
     PlanOptions o;
     o.threads = threads;
     if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
+    o.area_fraction = area_fraction;
     if (cloud.viewpoint) o.viewpoint = cloud.viewpoint->position;
     if (path.filename() == "milk.pcd") {
       // Camera frame (z forward, 0.7-0.9 m): put the camera at the iCub's eyes looking down at
