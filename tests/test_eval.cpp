@@ -5,6 +5,9 @@
 // view, against the sphere it saw.
 #include <trigrasp/eval/mesh_judge.hpp>
 #include <trigrasp/sensor/mesh_view.hpp>
+#include <trigrasp/normals.hpp>
+#include <trigrasp/sampling.hpp>
+#include <trigrasp/cloud/kdtree.hpp>
 
 #include <doctest/doctest.h>
 
@@ -130,6 +133,18 @@ TEST_CASE("the judge measures a capsule's penetration in closed form and flags p
   CHECK(eval::judge(g, manipulator, mesh, o).failure() == "joint limits");
 }
 
+namespace {
+// The view's contacts with their normals, as the planner makes them (1 cm voxels, fingertip radius).
+std::vector<Contact> view_contacts(const sensor::View& view, const sensor::Camera& camera) {
+  const KdTree tree(view.points);
+  const auto sample = voxel_sample(view.points, 0.01);
+  NormalOptions no;
+  no.viewpoint = camera.position;
+  const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+  return ContactSet::from_sample(view.points, sample, normals).contacts();
+}
+}  // namespace
+
 TEST_CASE("the object ellipsoid completes a single view of a sphere by symmetry") {
   const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
   const double radius = 0.035;
@@ -149,4 +164,38 @@ TEST_CASE("the object ellipsoid completes a single view of a sphere by symmetry"
   CHECK((mean - centre).norm() > 2.0 * (e.centre - centre).norm());
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(e.inverse_shape);
   for (int k = 0; k < 3; ++k) CHECK(1.0 / std::sqrt(es.eigenvalues()[k]) == doctest::Approx(radius).epsilon(0.15));
+  // With the normals (all of a sphere's pass through its centre) the centre is closer still.
+  const auto contacts = view_contacts(view, camera);
+  const Ellipsoid with_normals = detail::cloud_ellipsoid(view.points, Eigen::Isometry3d::Identity(), camera.position, contacts);
+  MESSAGE("sphere: centre " << (e.centre - centre).norm() * 1e3 << " mm off from the rim, " << (with_normals.centre - centre).norm() * 1e3
+                            << " mm from the normals");
+  CHECK((with_normals.centre - centre).norm() < 0.003);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es2(with_normals.inverse_shape);
+  for (int k = 0; k < 3; ++k) CHECK(1.0 / std::sqrt(es2.eigenvalues()[k]) == doctest::Approx(radius).epsilon(0.15));
+}
+
+TEST_CASE("the object ellipsoid completes a single view of a standing can about its silhouette") {
+  // A soup can seen from the iCub's eyes, from above and in front: the deepest visible points are
+  // the back of its top, well behind its centre, so the rim estimate is too deep; the normals
+  // (the side's through the axis, the top's along it) find the centre.
+  const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
+  const double radius = 0.034, height = 0.102;
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  const sensor::View view =
+      sensor::render({sensor::Cylinder{centre - Eigen::Vector3d(0, 0, height / 2), Eigen::Vector3d::UnitZ(), radius, height}}, camera);
+  REQUIRE(view.points.size() > 1000);
+  const Ellipsoid rim_only = detail::cloud_ellipsoid(view.points, Eigen::Isometry3d::Identity(), camera.position);
+  const Ellipsoid e = detail::cloud_ellipsoid(view.points, Eigen::Isometry3d::Identity(), camera.position, view_contacts(view, camera));
+  MESSAGE("can: ellipsoid centre " << (e.centre - centre).norm() * 1e3 << " mm from the can's (rim only: "
+                                   << (rim_only.centre - centre).norm() * 1e3 << " mm)");
+  CHECK((rim_only.centre - centre).norm() > 0.015);
+  CHECK((e.centre - centre).norm() < 0.008);
+  // Along the axis: sqrt(3) sigma lies between that of the side alone (h / 2) and that of the two
+  // caps alone (0.87 h); seen from above, the view is mostly the top, reflected to the bottom.
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(e.inverse_shape);
+  const double along = 1.0 / std::sqrt(Eigen::Vector3d::UnitZ().dot(e.inverse_shape * Eigen::Vector3d::UnitZ()));
+  MESSAGE("can: semi-axes " << 1e3 / std::sqrt(es.eigenvalues()[0]) << " " << 1e3 / std::sqrt(es.eigenvalues()[1]) << " "
+                            << 1e3 / std::sqrt(es.eigenvalues()[2]) << " mm, along the axis " << along * 1e3 << " mm");
+  CHECK(along < 0.87 * height);
+  CHECK(along > 0.5 * height);
 }

@@ -46,6 +46,7 @@
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <span>
 #include <tuple>
 
 namespace trigrasp {
@@ -229,15 +230,23 @@ namespace detail {
 template <class M>
 concept HasArm = !std::is_same_v<decltype(std::declval<M>().arm), NoArm>;
 
-/// The object's ellipsoid (root frame) from a single view: the cloud's finite points and their
-/// mirror images through the plane, normal to the viewing direction, at the depth of the
-/// deepest visible points (the 99th percentile, against outliers). A single view shows only the
-/// front of the object; its covariance alone gives a flat ellipsoid in front of the true centre,
-/// and a palm kept outside it can sit inside the unseen back. The mirror assumes the object is
-/// about as deep behind its visible rim as in front of it (exact for a sphere). Regularised by
-/// (1 mm)^2 so that a flat patch still gives one.
+/// The object's ellipsoid (root frame) from a single view. A view shows only the front of the
+/// object; its covariance alone gives a flat ellipsoid in front of the true centre, and a palm
+/// kept outside it can sit inside the unseen back. So the view is completed by symmetry about a
+/// centre c: each point p and its reflection 2c - p (exact for a sphere, a cylinder, a box; an
+/// assumption for the rest). The centre:
+///   - where surface normals are given (the contacts, root frame), the point nearest all their
+///     lines in the least-squares sense: a convex object's normals point away from its middle
+///     (a sphere's all pass through its centre; a can's side normals through its axis and its
+///     top's along it), softly pulled toward the rim estimate below where they leave it free;
+///   - otherwise, and when the normals put it in front of the view, the rim estimate: behind
+///     the view's mean along the viewing direction, at the depth of the deepest visible points
+///     (the 99th percentile, against outliers), which is right for a sphere and too deep for a
+///     can seen from above (the back of its top).
+/// Regularised by (1 mm)^2 so that a flat patch still gives an ellipsoid.
 template <class Cloud>
-Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root) {
+Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
+                          std::span<const Contact> normals_root = {}) {
   std::vector<Eigen::Vector3d> points;
   const std::size_t size = cloud_size(cloud);
   points.reserve(size);
@@ -253,21 +262,27 @@ Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, 
   view = view.norm() > 1e-9 ? Eigen::Vector3d(view.normalized()) : Eigen::Vector3d::UnitZ();
   std::vector<double> depth(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) depth[i] = (points[i] - mean).dot(view);
-  std::vector<double> sorted = depth;
-  const std::size_t k99 = std::min(sorted.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(sorted.size())));
-  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(k99), sorted.end());
-  const double rim = std::max(0.0, sorted[k99]);
-  // Each point p and its mirror image p + 2 (rim - depth) view.
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < points.size(); ++i) centre += 2.0 * points[i] + 2.0 * (rim - depth[i]) * view;
-  centre /= 2.0 * static_cast<double>(points.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    const Eigen::Vector3d a = points[i] - centre;
-    const Eigen::Vector3d b = points[i] + 2.0 * (rim - depth[i]) * view - centre;
-    cov += a * a.transpose() + b * b.transpose();
+  const std::size_t k99 = std::min(depth.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(depth.size())));
+  std::nth_element(depth.begin(), depth.begin() + static_cast<std::ptrdiff_t>(k99), depth.end());
+  const Eigen::Vector3d rim_centre = mean + std::max(0.0, depth[k99]) * view;
+  Eigen::Vector3d centre = rim_centre;
+  if (normals_root.size() >= 3) {
+    // min sum |(I - n n^T)(c - p)|^2 + w |c - rim_centre|^2, w small against the normals' weight.
+    const double pull = 0.05 * static_cast<double>(normals_root.size());
+    Eigen::Matrix3d a = pull * Eigen::Matrix3d::Identity();
+    Eigen::Vector3d b = pull * rim_centre;
+    for (const Contact& c : normals_root) {
+      const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - c.normal * c.normal.transpose();
+      a += across;
+      b += across * c.position;
+    }
+    const Eigen::Vector3d fitted = a.ldlt().solve(b);
+    if (fitted.allFinite() && (fitted - mean).dot(view) > 0.0) centre = fitted;
   }
-  cov /= 2.0 * static_cast<double>(points.size());
+  // The points and their reflections have the mean `centre` and this covariance.
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& p : points) cov += (p - centre) * (p - centre).transpose();
+  cov /= static_cast<double>(points.size());
   cov += Eigen::Matrix3d::Identity() * 1e-6;
   return Ellipsoid::from_covariance(centre, cov);
 }
@@ -408,7 +423,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
 
   // 4 and 5. Hand IK for every candidate and manipulator, then arm IK; tasks in a fixed order,
   // each independent, so the result does not depend on the threads.
-  const Ellipsoid object = detail::cloud_ellipsoid(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint);
+  const Ellipsoid object =
+      detail::cloud_ellipsoid(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint, std::span<const Contact>(contacts.contacts()));
   constexpr std::size_t kManipulators = sizeof...(Manipulators);
   const std::size_t tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(tasks);
