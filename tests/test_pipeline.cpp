@@ -313,3 +313,34 @@ TEST_CASE("plan: bad input is an error before any work") {
     CHECK(std::string(e.what()).find("millimetres") != std::string::npos);
   }
 }
+
+// The documented ranking, checked pair by pair on real results: with every grasp counted clear
+// (max_intrusion +inf) the order is by hand IK cost, the first within cost_tie of the cheapest
+// having the highest manipulability there; with none counted clear (-inf) the shallowest first.
+TEST_CASE("plan: grasps are ranked by the documented rule") {
+  for (const Scene& scene : scenes()) {
+    CAPTURE(scene.name);
+    const sensor::View view = view_of(scene.shape);
+    for (const double max_intrusion : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
+      PlanOptions o = options_for(scene);
+      o.max_intrusion = max_intrusion;
+      const PlanResult r = plan(view.points, o);
+      REQUIRE(r.found());
+      std::size_t usable = 0;
+      while (usable < r.grasps.size() && r.grasps[usable].usable()) ++usable;
+      for (std::size_t k = usable; k < r.grasps.size(); ++k) CHECK_FALSE(r.grasps[k].usable());  // usable first
+      if (max_intrusion > 0.0) {
+        double cheapest = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < usable; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
+        for (std::size_t k = 0; k < usable; ++k) {
+          const Grasp& g = r.grasps[k];
+          if (g.hand_ik_cost <= cheapest + o.cost_tie) CHECK(r.grasps[0].manipulability >= g.manipulability);  // the band's best first
+          if (k + 1 < usable && g.hand_ik_cost > cheapest + o.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
+        }
+        CHECK(r.grasps[0].hand_ik_cost <= cheapest + o.cost_tie);
+      } else {
+        for (std::size_t k = 0; k + 1 < usable; ++k) CHECK(r.grasps[k].intrusion <= r.grasps[k + 1].intrusion);
+      }
+    }
+  }
+}

@@ -15,9 +15,10 @@
 // Ranking (independent of thread timing): grasps whose hand IK succeeded and whose palm pose the
 // arm reaches come first; among them, those whose palm and phalanges stay clear of the object's
 // ellipsoid (within `max_intrusion`; the ellipsoid completes the single view by symmetry) before
-// those that do not; then by hand IK cost (sum_i 1 + z_i . n_i); costs within `cost_tie` of the
-// best count as equal, and among those the highest manipulability comes first; remaining ties by
-// candidate order (shape, then search rank) and manipulator order.
+// those that do not, and among those that do not, the shallowest first; then by hand IK cost
+// (sum_i 1 + z_i . n_i); when the best is clear, costs within `cost_tie` of it count as equal,
+// and among those the highest manipulability comes first; remaining ties by candidate order
+// (shape, then search rank) and manipulator order.
 // Frames: the cloud is in the frame whose pose in the robot's root frame is `cloud_to_root`
 // (identity: the cloud is in the root frame); the viewpoint is in the cloud's frame. Everything
 // returned is in the root frame. Units: metres, radians, seconds.
@@ -578,12 +579,14 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   std::stable_sort(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (clear(a) != clear(b)) return clear(a);
+    if (!clear(a) && a.hand_ik_success && b.hand_ik_success && a.intrusion != b.intrusion) return a.intrusion < b.intrusion;
     if (a.hand_ik_success != b.hand_ik_success) return a.hand_ik_success;
     return a.hand_ik_cost < b.hand_ik_cost;
   });
   std::size_t usable = 0;
   while (usable < result.grasps.size() && result.grasps[usable].usable()) ++usable;
-  if (usable > 1) {
+  // Among intruding grasps the shallowest stays first: the manipulability tie-break is for clear ones.
+  if (usable > 1 && clear(result.grasps[0])) {
     const double tie = result.grasps[0].hand_ik_cost + options.cost_tie;
     const bool first_clear = clear(result.grasps[0]);
     std::size_t band = 0;
