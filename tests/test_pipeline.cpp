@@ -150,7 +150,9 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
   const Scene scene = scenes()[2];
   const auto view = view_of(scene.shape);
   PlanOptions o = options_for(scene);
-  o.time_budget = 30.0;  // no deadline may cut a run short here
+  o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
   o.threads = 1;
   const PlanResult one = plan(view.points, o);
   REQUIRE(one.found());
@@ -178,6 +180,8 @@ TEST_CASE("plan: a dense cloud is read every k-th point, by a rule of the option
   REQUIRE(view.points.size() > 500000);
   PlanOptions o = options_for(scene);
   o.time_budget = 30.0;  // no deadline here: the rule alone decides the thinning
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
   o.front_end_points_per_second = 1000.0;
   const std::size_t allowed = std::max<std::size_t>(o.min_front_end_points, 30000);
   const std::size_t step = (view.points.size() + allowed - 1) / allowed;
@@ -269,7 +273,11 @@ TEST_CASE("plan: degenerate clouds are a clear empty result, never a crash or a 
   const double nan = std::numeric_limits<double>::quiet_NaN(), inf = std::numeric_limits<double>::infinity();
   for (int i = 0; i < 50; ++i) dirty.push_back(i % 2 ? Eigen::Vector3d(nan, 0, 0) : Eigen::Vector3d(0, inf, -inf));
   PlanOptions so = options_for(scene);
+  // No deadline may decide the answer (a sanitizer build runs the IK ten times slower than its
+  // own per-triplet budgets assume): the whole plan, the hand IK and the arm IK get 30 s.
   so.time_budget = 30.0;
+  so.hand_ik.time_budget = 30.0;
+  so.arm_ik.time_budget = 30.0;
   const PlanResult clean = plan(view.points, so), with_bad = plan(dirty, so);
   CHECK(with_bad.cloud_points == dirty.size());
   CHECK(with_bad.finite_points == view.points.size());
