@@ -81,23 +81,91 @@ struct Tally {
   }
 };
 
+struct Problem {
+  std::string object;
+  std::size_t view = 0;
+  Triplet triplet;
+  Ellipsoid ellipsoid;
+  bool has_triplet = true;  // false: a view where the swarm found none (counted, not solved)
+};
+
+// One configuration of the solver: its tallies over every IK problem and over the chosen grasp
+// per view.
+struct Run {
+  std::string label;
+  HandIkOptions options;
+  std::map<std::string, Tally> per_object, chosen_per_object;
+  std::vector<double> evaluations;
+
+  void print() const {
+    std::printf("\n### %s\n\n", label.c_str());
+    std::printf("| object | IK problems (triplet x hand) | solved | failed | mean distance mm | mean angle rad | median ms per triplet |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    Tally all;
+    for (const auto& [name, t] : per_object) {
+      t.print(name);
+      all.merge(t);
+    }
+    all.print("**all**");
+    std::printf("\nFailures by reason:");
+    for (const auto& [r, n] : all.reasons) std::printf(" %s: %d;", r.c_str(), n);
+    std::printf("\nMean objective evaluations per triplet: %.0f\n", evaluations.empty() ? 0.0 : std::accumulate(evaluations.begin(), evaluations.end(), 0.0) / static_cast<double>(evaluations.size()));
+    std::printf("\nThe chosen grasp per view (lowest IK cost among the successes), as in the paper's Table II:\n\n");
+    std::printf("| object | views with a grasp | views without | mean distance mm | mean angle rad | median ms of the chosen solve |\n");
+    std::printf("|---|---|---|---|---|---|\n");
+    Tally chosen_all;
+    for (const auto& [name, t] : chosen_per_object) {
+      std::printf("| %s | %d | %d | %.3f | %.3f | %.2f |\n", name.c_str(), t.solved, t.failed, t.fingers ? t.distance_sum / t.fingers * 1e3 : 0.0,
+                  t.fingers ? t.angle_sum / t.fingers : 0.0, t.median_ms());
+      chosen_all.merge(t);
+    }
+    std::printf("| **all** | %d | %d | %.3f | %.3f | %.2f |\n", chosen_all.solved, chosen_all.failed,
+                chosen_all.fingers ? chosen_all.distance_sum / chosen_all.fingers * 1e3 : 0.0,
+                chosen_all.fingers ? chosen_all.angle_sum / chosen_all.fingers : 0.0, chosen_all.median_ms());
+  }
+  double median_ms() const {
+    Tally all;
+    for (const auto& [name, t] : per_object) all.merge(t);
+    return all.median_ms();
+  }
+};
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR;
   double area_fraction = PlanOptions{}.area_fraction;
+  int repeat = 3;
+  HandIkOptions ik_options;
+  auto usage = [&]() {
+    std::fprintf(stderr,
+                 "usage: trigrasp_bench_hand_ik [data_dir] [--area-fraction F] [--repeat R] [--start-samples N]\n"
+                 "         [--screening-starts S] [--screening-evaluations E] [--passes P] [--position-tolerance M]\n"
+                 "         [--pads-within-tolerance]\n"
+                 "Solves the swarm's triplets on every view with the given solver options and, in the same run,\n"
+                 "with the baseline (the first pass from mid-range joints: --start-samples 0 --screening-starts 1\n"
+                 "--screening-evaluations 25). Each solve is timed R times (median).\n");
+    std::exit(2);
+  };
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
+    const bool has_value = i + 1 < argc;
+    if (!std::strcmp(argv[i], "--area-fraction") && has_value) area_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && has_value) repeat = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--start-samples") && has_value) ik_options.start_samples = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screening-starts") && has_value) ik_options.screening_starts = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screening-evaluations") && has_value) ik_options.screening_evaluations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--position-tolerance") && has_value) ik_options.position_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--pads-within-tolerance")) ik_options.pads_as_equalities = false;
+    else if (!std::strcmp(argv[i], "--passes") && has_value) ik_options.min_passes = ik_options.starts = std::atoi(argv[++i]);
+    else if (argv[i][0] == '-') usage();
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
 
-  HandIkOptions ik_options;
-  if (const char* passes = std::getenv("TRIGRASP_IK_PASSES")) ik_options.min_passes = ik_options.starts = std::atoi(passes);
-  const HandIk<IcubRightHand> right(IcubRightHand{}, ik_options);
-  const HandIk<IcubLeftHand> left(IcubLeftHand{}, ik_options);
-  std::map<std::string, Tally> per_object, chosen_per_object;
-  for (const auto& path : files) {
+  // The triplets: the swarm's best for each shape on every view, as the planner finds them.
+  std::vector<Problem> problems;
+  for (std::size_t v = 0; v < files.size(); ++v) {
+    const auto& path = files[v];
     const io::CloudFile view = io::read_pcd(path.string());
     const std::string object = path.stem().string().substr(0, path.stem().string().find('_'));
     const KdTree tree(view.points);
@@ -121,45 +189,54 @@ int main(int argc, char** argv) {
     auto objective = objective_for(IcubRightHand{}, 0.6, 2);
     objective.size_cost.a_max *= area_fraction;
     const auto results = search_shapes(Dpso{}, contacts, objective, realisable_shapes(IcubRightHand{}), so);
-    // Every IK problem counts in the first table; the view's chosen grasp (the successful
-    // solution of lowest cost, as the planner chooses) in the second, like the paper's Table II.
-    std::optional<HandIkSolution<8>> chosen;
-    auto consider = [&](const HandIkSolution<8>& s) {
-      per_object[object].add(s);
-      if (s.success() && (!chosen || s.cost < chosen->cost)) chosen = s;
-    };
+    bool any = false;
     for (const auto& r : results) {
       for (const auto& t : r.best) {
-        const Triplet triplet = contacts.triplet(t.indices);
-        consider(right.solve(triplet, ellipsoid));
-        consider(left.solve(triplet, ellipsoid));
+        problems.push_back({object, v, contacts.triplet(t.indices), ellipsoid, true});
+        any = true;
       }
     }
-    if (chosen) chosen_per_object[object].add(*chosen);
-    else ++chosen_per_object[object].failed;
+    if (!any) problems.push_back({object, v, {}, ellipsoid, false});
   }
-  std::printf("d(T) aimed at %.2f of a_max (%.6f m^2)\n\n", area_fraction, area_fraction * IcubRightHand{}.max_triangle_area());
-  std::printf("| object | IK problems (triplet x hand) | solved | failed | mean distance mm | mean angle rad | median ms per triplet |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
-  Tally all;
-  for (const auto& [name, t] : per_object) {
-    t.print(name);
-    all.merge(t);
+
+  HandIkOptions baseline = ik_options;
+  baseline.start_samples = 0;
+  baseline.screening_starts = 1;
+  baseline.screening_evaluations = 25;
+  std::vector<Run> runs{{"these options", ik_options, {}, {}, {}}, {"baseline: first pass from mid-range joints", baseline, {}, {}, {}}};
+  for (auto& run : runs) {
+    const HandIk<IcubRightHand> right(IcubRightHand{}, run.options);
+    const HandIk<IcubLeftHand> left(IcubLeftHand{}, run.options);
+    std::optional<HandIkSolution<8>> chosen;
+    for (std::size_t k = 0; k < problems.size(); ++k) {
+      const Problem& pr = problems[k];
+      if (pr.has_triplet) {
+        for (int hand = 0; hand < 2; ++hand) {
+          std::vector<double> seconds;
+          HandIkSolution<8> s;
+          for (int r = 0; r < repeat; ++r) {
+            s = hand == 0 ? right.solve(pr.triplet, pr.ellipsoid) : left.solve(pr.triplet, pr.ellipsoid);
+            seconds.push_back(s.seconds);
+          }
+          std::nth_element(seconds.begin(), seconds.begin() + static_cast<std::ptrdiff_t>(seconds.size() / 2), seconds.end());
+          s.seconds = seconds[seconds.size() / 2];
+          run.per_object[pr.object].add(s);
+          run.evaluations.push_back(s.evaluations);
+          if (s.success() && (!chosen || s.cost < chosen->cost)) chosen = s;
+        }
+      }
+      // The view's last problem: its chosen grasp.
+      if (k + 1 == problems.size() || problems[k + 1].view != pr.view) {
+        if (chosen) run.chosen_per_object[pr.object].add(*chosen);
+        else ++run.chosen_per_object[pr.object].failed;
+        chosen.reset();
+      }
+    }
   }
-  all.print("**all**");
-  std::printf("\nFailures by reason:");
-  for (const auto& [r, n] : all.reasons) std::printf(" %s: %d;", r.c_str(), n);
-  std::printf("\n\nThe chosen grasp per view (lowest IK cost among the successes), as in the paper's Table II:\n\n");
-  std::printf("| object | views with a grasp | views without | mean distance mm | mean angle rad | median ms of the chosen solve |\n");
-  std::printf("|---|---|---|---|---|---|\n");
-  Tally chosen_all;
-  for (const auto& [name, t] : chosen_per_object) {
-    std::printf("| %s | %d | %d | %.3f | %.3f | %.2f |\n", name.c_str(), t.solved, t.failed, t.fingers ? t.distance_sum / t.fingers * 1e3 : 0.0,
-                t.fingers ? t.angle_sum / t.fingers : 0.0, t.median_ms());
-    chosen_all.merge(t);
-  }
-  std::printf("| **all** | %d | %d | %.3f | %.3f | %.2f |\n", chosen_all.solved, chosen_all.failed,
-              chosen_all.fingers ? chosen_all.distance_sum / chosen_all.fingers * 1e3 : 0.0,
-              chosen_all.fingers ? chosen_all.angle_sum / chosen_all.fingers : 0.0, chosen_all.median_ms());
+  std::printf("d(T) aimed at %.2f of a_max (%.6f m^2); each solve timed %d times (median)\n", area_fraction,
+              area_fraction * IcubRightHand{}.max_triangle_area(), repeat);
+  for (const auto& run : runs) run.print();
+  std::printf("\nMedian time per triplet: %.2f ms against the baseline's %.2f ms (ratio %.2f).\n", runs[0].median_ms(), runs[1].median_ms(),
+              runs[1].median_ms() / runs[0].median_ms());
   return 0;
 }

@@ -3,12 +3,14 @@
 // median over `--repeat` runs per cloud), whether a grasp was found, and why not.
 //
 //   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n] [--stagnation n]
-//       [--area-fraction f]
+//       [--area-fraction f] [--mid-range-ik-starts]
 //
 // --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
 // the search's time against the cost it reaches ("best cost": the lowest search cost over the
 // shapes, median over the repeats; lower is better). --area-fraction sets PlanOptions::area_fraction
 // (1: the paper's d(T); with --stagnation 400 these are the previous release's search settings).
+// --mid-range-ik-starts: the hand IK's first pass starts from mid-range joints, not from the
+// sampled configurations (HandIkOptions::start_samples 0, the previous default).
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
@@ -34,11 +36,13 @@ int main(int argc, char** argv) {
   unsigned threads = 0;
   long stagnation = -1;
   double area_fraction = PlanOptions{}.area_fraction;
+  bool mid_range_starts = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--stagnation") && i + 1 < argc) stagnation = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) mid_range_starts = true;
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
@@ -54,6 +58,11 @@ int main(int argc, char** argv) {
     o.threads = threads;
     if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
     o.area_fraction = area_fraction;
+    if (mid_range_starts) {  // the hand IK's previous first pass
+      o.hand_ik.start_samples = 0;
+      o.hand_ik.screening_starts = 1;
+      o.hand_ik.screening_evaluations = 25;
+    }
     if (cloud.viewpoint) o.viewpoint = cloud.viewpoint->position;
     if (path.filename() == "milk.pcd") {
       // Camera frame (z forward, 0.7-0.9 m): put the camera at the iCub's eyes looking down at

@@ -283,6 +283,46 @@ TEST_CASE("hand IK: bad input is a clear error") {
   o = HandIkOptions{};
   o.starts = 0;
   CHECK_THROWS_AS(HandIk<IcubRightHand>(IcubRightHand{}, o), std::invalid_argument);
+  for (auto spoil : std::initializer_list<void (*)(HandIkOptions&)>{
+           [](HandIkOptions& x) { x.start_samples = -1; }, [](HandIkOptions& x) { x.screening_starts = 0; },
+           [](HandIkOptions& x) { x.screened_keep = 0; }, [](HandIkOptions& x) { x.screening_evaluations = -1; },
+           [](HandIkOptions& x) { x.min_passes = 0; }}) {
+    o = HandIkOptions{};
+    spoil(o);
+    CHECK_THROWS_AS(HandIk<IcubRightHand>(IcubRightHand{}, o), std::invalid_argument);
+  }
+}
+
+TEST_CASE_TEMPLATE("hand IK: starts chosen from sampled configurations find the known optimum more often", H, TRIGRASP_TEST_HANDS) {
+  // Round-trip triplets have a known optimum: the configuration that made them pushes every pad
+  // exactly against its normal (cost 0). The default solver, whose first starts come from the
+  // table of sampled configurations, must reach it at least as often, and on average end no
+  // higher, than the same solver started from mid-range joints.
+  const H hand;
+  HandIkOptions mid_range;
+  mid_range.start_samples = 0;
+  mid_range.screening_starts = 1;
+  mid_range.screening_evaluations = 25;
+  const HandIk<H> sampled(hand), plain(hand, mid_range);
+  Rng rng(77);
+  int tried = 0, optimum_sampled = 0, optimum_plain = 0;
+  double cost_sampled = 0.0, cost_plain = 0.0;
+  while (tried < 60) {
+    const auto made = triplet_from_fk(hand, rng);
+    if (!made.palm_outside) continue;
+    ++tried;
+    const auto a = sampled.solve(made.contacts, made.object, 10.0);
+    const auto b = plain.solve(made.contacts, made.object, 10.0);
+    const double ca = a.success() ? a.cost : 6.0, cb = b.success() ? b.cost : 6.0;
+    cost_sampled += ca / 60.0;
+    cost_plain += cb / 60.0;
+    optimum_sampled += ca < 1e-3 ? 1 : 0;
+    optimum_plain += cb < 1e-3 ? 1 : 0;
+  }
+  MESSAGE(hand.name() << ": optimum reached " << optimum_sampled << " (sampled starts) vs " << optimum_plain << " (mid-range) of " << tried
+                      << "; mean cost " << cost_sampled << " vs " << cost_plain);
+  CHECK(optimum_sampled >= optimum_plain);
+  CHECK(cost_sampled <= cost_plain + 1e-9);
 }
 
 TEST_CASE("hand IK: the same input gives the same answer") {

@@ -12,7 +12,8 @@
 //   - the joints respect their limits,
 // minimising sum_i (1 + z_i . n_i) in [0, 6]: each pad pushes along -n_i (0 is ideal).
 // Solved with NLopt's SLSQP from analytic gradients (checked against finite differences in the
-// tests), for every assignment of contacts to fingers and several starts; the best success wins
+// tests), for every assignment of contacts to fingers and several starts (the first ones chosen
+// from a table of sampled hand configurations whose pads fit the targets); the best success wins
 // by a fixed order (lowest cost, then assignment and start order), so the answer does not depend
 // on timing. The palm pose is x = [p, w, q]: position p, orientation R = R0 Exp(w) about a start
 // orientation R0 (fitted to the contacts), actuated joints q.
@@ -35,6 +36,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numbers>
 #include <numeric>
 #include <optional>
@@ -81,7 +83,7 @@ struct Ellipsoid {
 
 struct HandIkOptions {
   double position_tolerance = 1e-3;  ///< metres: pad centre to target
-  int starts = 3;                    ///< passes over the assignments (>= 1): the first from mid-range joints, later ones from random joints, only while nothing succeeded
+  int starts = 3;                    ///< passes over the assignments (>= 1): the first from sampled starts (see start_samples), later ones from random joints, only while nothing succeeded
   bool all_assignments = true;       ///< try the 6 assignments (false: contact i on finger i only)
   double time_budget = 0.05;         ///< seconds for the whole triplet (> 0)
   int max_evaluations = 400;         ///< per start (SLSQP iterations evaluate once each)
@@ -89,8 +91,15 @@ struct HandIkOptions {
   double ftol_abs = 1e-9;
   double palm_reach = 0.3;           ///< metres: the palm position is searched within this of the contacts' centroid
   std::uint64_t seed = 1;            ///< starts after the first are drawn from this
-  int screening_evaluations = 25;    ///< per assignment before choosing which to finish (0: finish all)
-  int screened_keep = 2;             ///< assignments finished per pass after screening
+  int screening_evaluations = 10;    ///< per start before choosing which to finish (0: finish all)
+  int screened_keep = 2;             ///< starts finished per pass after screening
+  int screening_starts = 2;          ///< starts screened per assignment and pass
+  /// Joint configurations sampled once, at construction, from which the first pass's starts are
+  /// chosen: for each assignment, the `screening_starts` samples whose pads, moved rigidly onto
+  /// the targets, land closest and push most against the normals (0: the first pass starts from
+  /// mid-range joints). On the YCB views (trigrasp_bench_hand_ik) this raised the mean angle from
+  /// 2.48 to 2.65 rad with fewer evaluations than the mid-range start.
+  int start_samples = 1024;
   int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
   /// Keep the phalanges' and the palm's capsule end points outside the object's ellipsoid grown
@@ -108,6 +117,11 @@ struct HandIkOptions {
     detail::require_positive(w, "xtol_rel", xtol_rel);
     detail::require_non_negative(w, "ftol_abs", ftol_abs);
     detail::require_positive(w, "palm_reach", palm_reach);
+    if (screening_evaluations < 0) detail::throw_invalid(w, "screening_evaluations", screening_evaluations, "must not be negative");
+    if (screened_keep < 1) detail::throw_invalid(w, "screened_keep", screened_keep, "must be at least 1");
+    if (screening_starts < 1) detail::throw_invalid(w, "screening_starts", screening_starts, "must be at least 1");
+    if (min_passes < 1) detail::throw_invalid(w, "min_passes", min_passes, "must be at least 1");
+    if (start_samples < 0) detail::throw_invalid(w, "start_samples", start_samples, "must not be negative");
   }
 };
 
@@ -453,7 +467,7 @@ class HandIk {
     palm_centre_ = detail::palm_centre_of(hand_);
     palm_radius_ = detail::palm_radius_of(hand_);
     find_clearance_points();
-    measure_pad_spans();
+    sample_hand();
   }
 
   /// Per pair of fingers (thumb-index, thumb-middle, index-middle), the range of distances (m)
@@ -530,11 +544,11 @@ class HandIk {
       std::vector<double> x, xl, xu;
       Solution judged;
     };
-    auto prepare = [&](const std::array<int, 3>& assignment, int pass) {
+    auto prepare = [&](const std::array<int, 3>& assignment, bool first_start, const Joints* sampled = nullptr) {
       Start st;
       st.assignment = assignment;
-      Joints q0 = 0.5 * (lo + hi);
-      if (pass > 0) {
+      Joints q0 = sampled ? *sampled : Joints(0.5 * (lo + hi));
+      if (!first_start && !sampled) {
         for (int j = 0; j < nq; ++j) q0[j] = lo[j] + rng.uniform() * (hi[j] - lo[j]);
       }
       auto& problem = st.problem;
@@ -552,7 +566,7 @@ class HandIk {
         problem.target[f] = c.position + hand_.fingertip_radius() * c.normal;
         tip_positions[f] = tips0[f].position;
       }
-      const Eigen::Isometry3d fit = pass == 0 && palm_start ? *palm_start : detail::rigid_fit(tip_positions, problem.target);
+      const Eigen::Isometry3d fit = first_start && palm_start ? *palm_start : detail::rigid_fit(tip_positions, problem.target);
       problem.r0 = fit.linear();
       const auto nv = static_cast<std::size_t>(problem.variables());
       st.x.resize(nv);
@@ -609,10 +623,15 @@ class HandIk {
     // few evaluations and finishes only the most promising (by the order of `better`).
     for (int pass = 0; pass < options_.starts && !(pass >= options_.min_passes && best.success()); ++pass) {
       std::vector<Start> starts;
+      const int per_assignment = options_.screening_evaluations > 0 ? options_.screening_starts : 1;
+      const bool from_table = pass == 0 && !palm_start && !start_table_->empty();
       for (const auto& assignment : admitted) {
-        if (std::chrono::steady_clock::now() >= deadline) break;
-        starts.push_back(prepare(assignment, pass));
-        ++starts_run;
+        const std::vector<Joints> sampled = from_table ? table_starts(contacts, assignment, palm_clearance, per_assignment) : std::vector<Joints>{};
+        for (int k = 0; k < per_assignment; ++k) {
+          if (std::chrono::steady_clock::now() >= deadline) break;
+          starts.push_back(from_table ? prepare(assignment, false, &sampled[static_cast<std::size_t>(k)]) : prepare(assignment, pass == 0 && k == 0));
+          ++starts_run;
+        }
       }
       const bool screen = options_.screening_evaluations > 0 && starts.size() > static_cast<std::size_t>(options_.screened_keep);
       std::vector<std::size_t> order(starts.size());
@@ -737,24 +756,37 @@ class HandIk {
       }
     }
   }
-  void measure_pad_spans() {
+  // Samples the joint space once: both limit corners, mid-range, then uniform random joints
+  // (fixed seed). Gives the pad spans and the table of sampled starts.
+  void sample_hand() {
     Rng rng(12345);
     const Joints lo = hand_.lower_limits(), hi = hand_.upper_limits();
     for (auto& s : spans_) s = {std::numeric_limits<double>::infinity(), 0.0};
-    for (int k = 0; k < 1024; ++k) {
+    auto table = std::make_shared<std::vector<SampledStart>>();
+    const int samples = std::max(1024, options_.start_samples);
+    table->reserve(static_cast<std::size_t>(options_.start_samples));
+    for (int k = 0; k < samples; ++k) {
       Joints q(lo.size());
       for (int j = 0; j < static_cast<int>(lo.size()); ++j) {
-        const double u = k < 2 ? double(k) : rng.uniform();  // both limit corners, then random
+        const double u = k < 3 ? 0.5 * k : rng.uniform();
         q[j] = lo[j] + u * (hi[j] - lo[j]);
       }
       const HandState<N> t = hand_.fingertips(q);
+      SampledStart e;
+      e.q = q;
+      for (std::size_t f = 0; f < 3; ++f) {
+        e.position[f] = t[f].position;
+        e.push[f] = t[f].push;
+      }
       for (std::size_t p = 0; p < 3; ++p) {
         const auto [i, j] = kTripletPairs[p];
-        const double d = (t[i].position - t[j].position).norm();
-        spans_[p].first = std::min(spans_[p].first, d);
-        spans_[p].second = std::max(spans_[p].second, d);
+        e.span[p] = (t[i].position - t[j].position).norm();
+        spans_[p].first = std::min(spans_[p].first, e.span[p]);
+        spans_[p].second = std::max(spans_[p].second, e.span[p]);
       }
+      if (k < options_.start_samples) table->push_back(std::move(e));
     }
+    start_table_ = std::move(table);
   }
   /// The distances between the targets (contacts moved out by the fingertip radius) fit the
   /// sampled pad spans of the fingers they are assigned to, with a margin for unsampled extremes.
@@ -771,8 +803,55 @@ class HandIk {
     return true;
   }
 
+  struct SampledStart {
+    Joints q;
+    std::array<Eigen::Vector3d, 3> position, push;
+    std::array<double, 3> span;  // pad distances per finger pair (kTripletPairs)
+  };
+  /// The `count` sampled configurations that best suit this assignment: among the 8 * count whose
+  /// pad triangle is most like the targets', those of lowest cost once moved rigidly onto the
+  /// targets, plus the squared fit residual in units of kFitScale, plus 2 when the palm lands
+  /// inside the object. The solver closes the residual; the cost is what it cannot easily change.
+  static constexpr double kFitScale = 0.01;  // metres
+  std::vector<Joints> table_starts(const Triplet& contacts, const std::array<int, 3>& assignment, const Ellipsoid& palm_clearance,
+                                   int count) const {
+    std::array<Eigen::Vector3d, 3> target, normal;
+    for (std::size_t f = 0; f < 3; ++f) {
+      const auto& c = contacts[static_cast<std::size_t>(assignment[f])];
+      normal[f] = c.normal;
+      target[f] = c.position + hand_.fingertip_radius() * c.normal;
+    }
+    std::array<double, 3> span{};
+    for (std::size_t p = 0; p < 3; ++p) span[p] = (target[kTripletPairs[p][0]] - target[kTripletPairs[p][1]]).norm();
+    const std::vector<SampledStart>& table = *start_table_;
+    std::vector<std::pair<double, std::size_t>> mismatch(table.size());
+    for (std::size_t k = 0; k < table.size(); ++k) {
+      double m = 0.0;
+      for (std::size_t p = 0; p < 3; ++p) m += (table[k].span[p] - span[p]) * (table[k].span[p] - span[p]);
+      mismatch[k] = {m, k};
+    }
+    const std::size_t shortlist = std::min<std::size_t>(mismatch.size(), static_cast<std::size_t>(8 * count));
+    std::partial_sort(mismatch.begin(), mismatch.begin() + static_cast<std::ptrdiff_t>(shortlist), mismatch.end());
+    std::vector<std::pair<double, std::size_t>> scored;
+    for (std::size_t s = 0; s < shortlist; ++s) {
+      const SampledStart& e = table[mismatch[s].second];
+      const Eigen::Isometry3d fit = detail::rigid_fit(e.position, target);
+      double score = 0.0;
+      for (std::size_t f = 0; f < 3; ++f) {
+        score += 1.0 + normal[f].dot(fit.linear() * e.push[f]) + (fit * e.position[f] - target[f]).squaredNorm() / (kFitScale * kFitScale);
+      }
+      if (palm_clearance.level(fit * palm_centre_) < 1.0) score += 2.0;
+      scored.push_back({score, mismatch[s].second});
+    }
+    std::stable_sort(scored.begin(), scored.end());
+    std::vector<Joints> out;
+    for (std::size_t s = 0; s < static_cast<std::size_t>(count); ++s) out.push_back(table[scored[s % scored.size()].second].q);
+    return out;
+  }
+
   H hand_;
   HandIkOptions options_;
+  std::shared_ptr<const std::vector<SampledStart>> start_table_;  // shared by copies (without_phalanx_clearance)
   Eigen::Vector3d palm_centre_;
   double palm_radius_ = 0.0;
   struct ClearanceEnd {
