@@ -140,7 +140,8 @@ int main(int argc, char** argv) {
   auto usage = [&]() {
     std::fprintf(stderr,
                  "usage: trigrasp_bench_hand_ik [data_dir] [--area-fraction F] [--repeat R] [--start-samples N]\n"
-                 "         [--screening-starts S] [--screening-evaluations E] [--passes P] [--position-tolerance M]\n"
+                 "         [--screening-starts S] [--screening-evaluations E] [--passes P] [--screened-keep K]\n"
+                 "         [--position-tolerance M]\n"
                  "         [--pads-within-tolerance]\n"
                  "Solves the swarm's triplets on every view with the given solver options and, in the same run,\n"
                  "with the baseline (the first pass from mid-range joints: --start-samples 0 --screening-starts 1\n"
@@ -156,6 +157,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--screening-evaluations") && has_value) ik_options.screening_evaluations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--position-tolerance") && has_value) ik_options.position_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--pads-within-tolerance")) ik_options.pads_as_equalities = false;
+    else if (!std::strcmp(argv[i], "--screened-keep") && has_value) ik_options.screened_keep = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--passes") && has_value) ik_options.min_passes = ik_options.starts = std::atoi(argv[++i]);
     else if (argv[i][0] == '-') usage();
     else data_dir = argv[i];

@@ -37,12 +37,15 @@ int main(int argc, char** argv) {
   long stagnation = -1;
   double area_fraction = PlanOptions{}.area_fraction;
   bool mid_range_starts = false;
+  int clearance = -1;  // -1: the planner's default
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--stagnation") && i + 1 < argc) stagnation = std::atol(argv[++i]);
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) mid_range_starts = true;
+    else if (!std::strcmp(argv[i], "--clearance")) clearance = 1;
+    else if (!std::strcmp(argv[i], "--no-clearance")) clearance = 0;
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
@@ -58,6 +61,7 @@ int main(int argc, char** argv) {
     o.threads = threads;
     if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
     o.area_fraction = area_fraction;
+    if (clearance >= 0) o.hand_ik.phalanx_clearance = clearance == 1;
     if (mid_range_starts) {  // the hand IK's previous first pass
       o.hand_ik.start_samples = 0;
       o.hand_ik.screening_starts = 1;
