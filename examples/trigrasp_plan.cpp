@@ -28,7 +28,8 @@ void print_help() {
       "102 mm) 0.32 m in front of the iCub, seen from its eyes with stereo-like noise.\n"
       "Units: metres, radians, seconds. Frames: the robot's root frame (iCub: x back, y right, z up)\n"
       "unless --cloud-to-root says where the cloud's frame is.\n\n"
-      "  --hand H            icub (both hands and arms; default) or barrett (no arm model)\n"
+      "  --hand H            icub (iKin's hands and v1 arms, both sides; default), icub-v2.5 (the\n"
+      "                      iCub 2.5 URDF's hands and arms) or barrett (no arm model)\n"
       "  --mu M              friction coefficient (default 0.6)\n"
       "  --seed N            search seed (default 1); the same seed gives the same grasp\n"
       "  --budget S          wall-clock budget for the whole plan, seconds (default 1)\n"
@@ -87,7 +88,7 @@ int main(int argc, char** argv) {
     } else if (a == "--hand") {
       if (i + 1 >= argc) usage_error("--hand needs a value");
       hand = argv[++i];
-      if (hand != "icub" && hand != "barrett") usage_error("--hand is icub or barrett, not '" + hand + "'");
+      if (hand != "icub" && hand != "icub-v2.5" && hand != "barrett") usage_error("--hand is icub, icub-v2.5 or barrett, not '" + hand + "'");
     } else if (a == "--mu") {
       options.mu = number(i, argc, argv, "--mu");
     } else if (a == "--area-fraction") {
@@ -172,6 +173,8 @@ int main(int argc, char** argv) {
   try {
     if (hand == "icub") {
       result = plan(cloud, options);
+    } else if (hand == "icub-v2.5") {
+      result = plan_with(cloud, options, icub_manipulators<IcubArmVersion::V2_5>());
     } else {
       result = plan_with(cloud, options, std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, NoArm{}, Eigen::Isometry3d::Identity()}));
     }
@@ -222,6 +225,8 @@ int main(int argc, char** argv) {
       const Grasp& g = result.best();
       scene.grasp = g;
       if (hand == "barrett") scene.hand = capsules_in_root(BarrettHand{}, g);
+      else if (hand == "icub-v2.5" && g.manipulator == 0) scene.hand = capsules_in_root(IcubHand<Side::Right, IcubHandVersion::V2_5>{}, g);
+      else if (hand == "icub-v2.5") scene.hand = capsules_in_root(IcubHand<Side::Left, IcubHandVersion::V2_5>{}, g);
       else if (g.manipulator == 0) scene.hand = capsules_in_root(IcubRightHand{}, g);
       else scene.hand = capsules_in_root(IcubLeftHand{}, g);
     }

@@ -94,38 +94,57 @@ double worst_jacobian_error(const H& hand, int trials) {
 
 }  // namespace
 
-TEST_CASE("the compiled-in iCub hands match the iCub URDF's fingertips") {
+namespace {
+
+// Mean and worst pad distance (m) and worst pad-direction angle (rad) of a compiled-in iCub hand
+// against the URDF's, over 1000 random configurations. The URDF has no coupling: its medial
+// and distal joints each take half the distal motor, and its index abduction runs -20..0 deg.
+template <class H>
+std::array<double, 3> icub_hand_vs_urdf(const H& hand, const UrdfHand& urdf) {
+  Rng rng(1);
+  double worst = 0.0, worst_angle = 0.0, sum = 0.0;
+  int n = 0;
+  for (int k = 0; k < 1000; ++k) {
+    typename H::Joints q;
+    for (int j = 0; j < 8; ++j) q[j] = hand.lower_limits()[j] + rng.uniform() * (hand.upper_limits()[j] - hand.lower_limits()[j]);
+    Eigen::VectorXd u(8);
+    u << q[0], q[1], q[2] / 2, q[3] - 20 * kDeg, q[4], q[5] / 2, q[6], q[7] / 2;
+    const auto a = hand.fingertips(q);
+    const auto b = urdf.fingertips(u);
+    for (std::size_t f = 0; f < 3; ++f) {
+      const double e = (a[f].position - b[f].position).norm();
+      worst = std::max(worst, e);
+      sum += e;
+      ++n;
+      worst_angle = std::max(worst_angle, std::acos(std::clamp(a[f].push.dot(b[f].push), -1.0, 1.0)));
+    }
+  }
+  return {sum / n, worst, worst_angle};
+}
+
+}  // namespace
+
+TEST_CASE("the compiled-in iCub hands match the iCub URDF's fingertips: iKin's near it, v2.5 on it") {
   for (const Side side : {Side::Right, Side::Left}) {
     CAPTURE(to_string(side));
     const UrdfHand urdf = icub_from_urdf(side);
     REQUIRE(urdf.lower_limits().size() == 8);
-    Rng rng(1);
-    const IcubRightHand right;
-    const IcubLeftHand left;
-    double worst = 0.0, worst_angle = 0.0, sum = 0.0;
-    int n = 0;
-    for (int k = 0; k < 1000; ++k) {
-      IcubRightHand::Joints q;
-      for (int j = 0; j < 8; ++j) q[j] = right.lower_limits()[j] + rng.uniform() * (right.upper_limits()[j] - right.lower_limits()[j]);
-      Eigen::VectorXd u(8);
-      u << q[0], q[1], q[2] / 2, q[3] - 20 * kDeg, q[4], q[5] / 2, q[6], q[7] / 2;
-      const auto a = side == Side::Right ? right.fingertips(q) : left.fingertips(q);
-      const auto b = urdf.fingertips(u);
-      for (std::size_t f = 0; f < 3; ++f) {
-        const double e = (a[f].position - b[f].position).norm();
-        worst = std::max(worst, e);
-        sum += e;
-        ++n;
-        worst_angle = std::max(worst_angle, std::acos(std::clamp(a[f].push.dot(b[f].push), -1.0, 1.0)));
-      }
-    }
-    MESSAGE(std::string(to_string(side)) << " hand vs URDF: mean " << sum / n * 1e3 << " mm, worst " << worst * 1e3 << " mm, worst pad direction "
-                            << worst_angle / kDeg << " deg");
-    // iKin's 2014 hand and the URDF (an iCub 2.5 model) differ by a few millimetres, the most at
-    // the thumb (its fixed link: d 5.6 mm vs 4.9 mm), as data/README.md says ("about 3 mm").
-    CHECK(sum / n < 3e-3);
-    CHECK(worst < 5e-3);
-    CHECK(worst_angle < 3.0 * kDeg);
+    const auto ikin = side == Side::Right ? icub_hand_vs_urdf(IcubRightHand{}, urdf) : icub_hand_vs_urdf(IcubLeftHand{}, urdf);
+    MESSAGE(std::string(to_string(side)) << " iKin hand vs URDF: mean " << ikin[0] * 1e3 << " mm, worst " << ikin[1] * 1e3 << " mm, worst pad direction "
+                            << ikin[2] / kDeg << " deg");
+    // iKin's 2014 hand and the URDF (an iCub 2.5 model) differ by a few millimetres, as
+    // data/README.md says ("about 3 mm"); the most at the thumb and the middle finger, whose
+    // first link is 28.5 mm in iKin and 25.8 mm in the URDF.
+    CHECK(ikin[0] < 3e-3);
+    CHECK(ikin[1] < 5e-3);
+    CHECK(ikin[2] < 3.0 * kDeg);
+    // The v2.5 hand was fitted to this URDF: on it within a micrometre.
+    const auto v25 = side == Side::Right ? icub_hand_vs_urdf(IcubHand<Side::Right, IcubHandVersion::V2_5>{}, urdf)
+                                         : icub_hand_vs_urdf(IcubHand<Side::Left, IcubHandVersion::V2_5>{}, urdf);
+    MESSAGE(std::string(to_string(side)) << " v2.5 hand vs URDF: mean " << v25[0] * 1e3 << " mm, worst " << v25[1] * 1e3 << " mm, worst pad direction "
+                            << v25[2] / kDeg << " deg");
+    CHECK(v25[1] < 1e-6);
+    CHECK(v25[2] < 1e-5);
   }
 }
 

@@ -11,7 +11,9 @@
 
 using namespace trigrasp;
 
-#define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, BarrettHand
+// The iCub 2.5 URDF's hand (fitted): its Jacobians and round trips too.
+using IcubRightHandV2_5 = IcubHand<Side::Right, IcubHandVersion::V2_5>;
+#define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, IcubRightHandV2_5, BarrettHand
 
 namespace {
 

@@ -66,12 +66,16 @@ struct Manipulator {
 /// hands): the arm stage is skipped, every palm pose counts as reachable, manipulability 1.
 struct NoArm {};
 
-/// The iCub's right and left hand and arm (arm hardware version V).
+/// The iCub's right and left hand and arm (arm hardware version V). With V2_5 the hands are the
+/// iCub 2.5 URDF's too (IcubHandVersion::V2_5); otherwise iKin's 2014 hand.
 template <IcubArmVersion V = IcubArmVersion::V1>
 auto icub_manipulators() {
+  constexpr IcubHandVersion hv = V == IcubArmVersion::V2_5 ? IcubHandVersion::V2_5 : IcubHandVersion::Ikin;
+  using Right = IcubHand<Side::Right, hv>;
+  using Left = IcubHand<Side::Left, hv>;
   return std::make_tuple(
-      Manipulator<IcubRightHand, IcubArm<Side::Right, V>>{"right", IcubRightHand{}, IcubArm<Side::Right, V>{}, Eigen::Isometry3d::Identity()},
-      Manipulator<IcubLeftHand, IcubArm<Side::Left, V>>{"left", IcubLeftHand{}, IcubArm<Side::Left, V>{}, Eigen::Isometry3d::Identity()});
+      Manipulator<Right, IcubArm<Side::Right, V>>{"right", Right{}, IcubArm<Side::Right, V>{}, Eigen::Isometry3d::Identity()},
+      Manipulator<Left, IcubArm<Side::Left, V>>{"left", Left{}, IcubArm<Side::Left, V>{}, Eigen::Isometry3d::Identity()});
 }
 
 /// The planner's default swarm: Dpso's defaults with a stagnation limit of 150 iterations.

@@ -26,12 +26,18 @@ enum class Side : std::uint8_t { Right, Left };
 
 inline const char* to_string(Side s) { return s == Side::Right ? "right" : "left"; }
 
-template <Side S = Side::Right>
+/// Which iCub hand: iKin's 2014 hand (the reference kinematics; the paper's robot), or the hand
+/// of the iCub 2.5 URDF in ../shared/data/urdf (the same chains, lengths and bases fitted to it;
+/// iKin's hand is 2 mm from it on average, 4.7 mm at worst).
+enum class IcubHandVersion : std::uint8_t { Ikin, V2_5 };
+
+template <Side S = Side::Right, IcubHandVersion V = IcubHandVersion::Ikin>
 class IcubHand {
  public:
   static constexpr int kActuatedJoints = 8;
   using Joints = Eigen::Matrix<double, kActuatedJoints, 1>;
   static constexpr Side kSide = S;
+  static constexpr IcubHandVersion kVersion = V;
 
   IcubHand() {
     constexpr double pi = std::numbers::pi;
@@ -67,12 +73,13 @@ class IcubHand {
       f.pad_in_last = Eigen::Vector3d::Zero();
       f.push_in_last = Eigen::Vector3d::UnitZ();
     }
+    if constexpr (V == IcubHandVersion::V2_5) use_urdf_fit();
     const double deg = pi / 180.0;
     lower_ << 10 * deg, 0, 0, 0, 0, 0, 0, 0;
     upper_ << 90 * deg, 90 * deg, 180 * deg, 20 * deg, 90 * deg, 180 * deg, 90 * deg, 180 * deg;
   }
 
-  std::string name() const { return std::string("icub-") + to_string(S); }
+  std::string name() const { return std::string(V == IcubHandVersion::V2_5 ? "icub-v2.5-" : "icub-") + to_string(S); }
   std::array<const char*, 3> finger_names() const { return {"thumb", "index", "middle"}; }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
@@ -109,6 +116,50 @@ class IcubHand {
   }
 
  private:
+  // The iCub 2.5 URDF's hand (iCubGazeboV2_5_visuomanip: r_/l_hand_dh_frame to the *_tip
+  // frames): iKin's chains with every base, link and pad fitted to the URDF by least squares
+  // (400 random configurations, ridge-regularised so that the free DH parameters stay at iKin's),
+  // residual below 1e-7 mm. The differences are real: the middle finger's first link is 25.8 mm
+  // long, not 28.5; the thumb's fixed link d is 5.46 mm, not 5.6; the index and thumb bases
+  // turn by about a degree. Per finger: base (3 x 4, row-major), links {a, d, alpha, offset},
+  // pad centre in the last frame.
+  struct FittedFinger {
+    std::array<double, 12> base;
+    std::array<DhLink, 5> links;
+    std::array<double, 3> pad;
+  };
+  void use_urdf_fit() {
+    static constexpr std::array<FittedFinger, 3> kRight{{
+      {{0.485443228, 0.0724502604, -0.871261058, -0.0236826679, -0.874072089, 0.0191130694, -0.4854201, -0.0121017727, -0.0185163396, 0.997188874, 0.0726050606, -0.00148477775},
+       {{{4.99998238e-05, -0.000209609354, -1.57079692, -0.021863212}, {0.0210500003, 0.00546000007, 5.97346504e-07, 2.2139128e-06}, {0.026, -0.000140000057, 0, -2.21142301e-06}, {0.022, -0.000140000056, 0, 0}, {0.0168, -0.000140000057, -1.57079633, 0}}},
+       {0, 0.000140000056, 0}},
+      {{0.90561567, 0.42409935, 0, 0.00175000001, -0.422485524, 0.902169529, 0.0871557428, -0.0262284493, 0.0369626946, -0.0789296061, 0.996194698, -0.010796576},
+       {{{0.0148, 9.69448618e-05, 1.57079633, 0.0173427862}, {0.0259, -0.00043750002, 0, 0}, {0.022, -0.000437500021, 0, 0}, {0.0168, -0.00043750002, -1.57079633, 0}}},
+       {0, 0.00043750002, 0}},
+      {{1, -1.77959413e-06, 0, 0.0178, 0, 0, -1, -0.008155864, 1.77959413e-06, 1, 0, -0.0116},
+       {{{0.0258, -0.000146466, 0, -1.77959126e-06}, {0.024, -0.000146466, 0, 0}, {0.0168, -0.000146466, -1.57079633, 0}}},
+       {0, 0.000146466, 0}}}};
+    static constexpr std::array<FittedFinger, 3> kLeft{{
+      {{0.485297756, 0.0734183625, 0.871261058, -0.0236825349, -0.874108473, 0.0173696414, 0.4854201, -0.0121016986, 0.0205052567, -0.997149958, 0.0726050607, 0.00148478883},
+       {{{4.99998231e-05, 0.000209456781, 1.57079692, -0.0198686499}, {0.0210500003, -0.00546000007, -5.9463621e-07, 2.21163159e-06}, {0.026, 0.000140000053, 0, -2.20924877e-06}, {0.022, 0.000140000056, 0, 0}, {0.0168, 0.000140000055, -1.57079632, 0}}},
+       {0, -0.000140000052, 0}},
+      {{0.90561567, 0.42409935, 0, 0.00175000001, -0.422485524, 0.902169529, -0.0871557428, -0.0262284493, -0.0369626946, 0.0789296061, 0.996194698, 0.010796576},
+       {{{0.0148, -9.69448615e-05, -1.57079633, 0.0173427861}, {0.0259, 0.00043750002, 0, 0}, {0.022, 0.00043750002, 0, 0}, {0.0168, 0.00043750002, -1.57079632, 0}}},
+       {0, -0.00043750002, 0}},
+      {{1, -1.77959778e-06, 0, 0.0178, 0, 0, 1, -0.008155864, -1.77959778e-06, -1, 0, 0.0116},
+       {{{0.0258, 0.000146466, 0, -1.77959491e-06}, {0.024, 0.000146466, 0, 0}, {0.0168, 0.000146466, -1.57079633, 0}}},
+       {0, -0.000146466, 0}}}};
+    const auto& fit = S == Side::Right ? kRight : kLeft;
+    for (std::size_t f = 0; f < 3; ++f) {
+      Eigen::Matrix4d h = Eigen::Matrix4d::Identity();
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 4; ++c) h(r, c) = fit[f].base[static_cast<std::size_t>(4 * r + c)];
+      fingers_[f].base = as_isometry(h);
+      for (int k = 0; k < fingers_[f].link_count; ++k) fingers_[f].links[static_cast<std::size_t>(k)] = fit[f].links[static_cast<std::size_t>(k)];
+      fingers_[f].pad_in_last = Eigen::Vector3d(fit[f].pad[0], fit[f].pad[1], fit[f].pad[2]);
+    }
+  }
+
   static Eigen::Isometry3d as_isometry(const Eigen::Matrix4d& h) {
     Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
     // Orthonormalise: the published rotations carry 6 digits.
