@@ -57,7 +57,51 @@ MadeTriplet<H> triplet_from_fk(const H& hand, Rng& rng) {
   return m;
 }
 
+// A sphere sampled on a Fibonacci lattice, normals outward.
+SurfaceModel sampled_sphere(const Eigen::Vector3d& centre, double radius, int n) {
+  std::vector<Eigen::Vector3d> points, normals;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    points.push_back(centre + radius * u);
+    normals.push_back(u);
+  }
+  return SurfaceModel(points, normals, 0.01);
+}
+
 }  // namespace
+
+TEST_CASE("surface model: signed distance of a sampled sphere against the exact one, gradient against central differences") {
+  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
+  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);  // about 2.6 mm between samples
+  Rng rng(5);
+  double worst = 0.0, worst_gradient = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const double exact = -0.01 + 0.03 * rng.uniform();  // 10 mm inside to 20 mm outside
+    const Eigen::Vector3d x = c + (0.04 + exact) * u;
+    Eigen::Vector3d g;
+    const double sd = sphere.signed_distance(x, &g);
+    worst = std::max(worst, std::abs(sd - exact));
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d xp = x, xm = x;
+      xp[a] += 1e-7;
+      xm[a] -= 1e-7;
+      worst_gradient = std::max(worst_gradient, std::abs((sphere.signed_distance(xp) - sphere.signed_distance(xm)) / 2e-7 - g[a]));
+    }
+  }
+  MESSAGE("sampled sphere: worst signed-distance error " << worst * 1e3 << " mm, worst gradient error " << worst_gradient);
+  CHECK(worst < 3e-4);
+  CHECK(worst_gradient < 1e-5);
+  // Bad input.
+  const std::vector<Eigen::Vector3d> one{Eigen::Vector3d::Zero()};
+  CHECK_THROWS_AS(SurfaceModel({}, {}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d(0, 0, 2)}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel({Eigen::Vector3d::Constant(std::nan(""))}, {Eigen::Vector3d::UnitZ()}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.0), std::invalid_argument);
+}
 
 TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TRIGRASP_TEST_HANDS) {
   static_assert(HandModel<H>);
@@ -152,6 +196,9 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
 
     p.clearance = HandIk<H>(hand).clearance_for(p.object);
     REQUIRE(!p.clearance.empty());
+    // Every other trial keeps the phalanges from a sampled surface instead of the ellipsoid.
+    static const SurfaceModel surface = sampled_sphere(Eigen::Vector3d(-0.3, 0.0, 0.0), 0.05, 2000);
+    if (trial % 2 == 1) p.surface = &surface;
     const std::size_t m = p.clearance.size();
     std::vector<double> g(x.size()), gc(4 * x.size()), ge(9 * x.size()), gk(m * x.size()), k0(m);
     std::array<double, 4> c{};

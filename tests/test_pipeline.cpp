@@ -352,3 +352,53 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
     }
   }
 }
+
+TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of the true sphere and cylinder") {
+  // The planner keeps the phalanges from the view completed by symmetry; its verdict ("clear":
+  // intrusion within max_intrusion) is checked against the exact signed distance (m, > 0
+  // outside) of the true object, sampled along every capsule of the hand, the distal ones too.
+  // (With the ellipsoid instead, clearance_surface = false, the cylinder's "clear" grasps went
+  // 9.3 mm into it: the ellipsoid does not cover a can's rims.)
+  const auto sphere_sd = [](const Eigen::Vector3d& c) {
+    return std::function<double(const Eigen::Vector3d&)>([c](const Eigen::Vector3d& p) { return (p - c).norm() - 0.035; });
+  };
+  const auto cylinder_sd = [](const Eigen::Vector3d& c) {
+    const Eigen::Vector3d base = c - Eigen::Vector3d(0, 0, 0.05);
+    return std::function<double(const Eigen::Vector3d&)>([base](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d l = p - base;
+      const Eigen::Vector2d d(std::hypot(l.x(), l.y()) - 0.03, std::abs(l.z() - 0.05) - 0.05);
+      return std::min(std::max(d.x(), d.y()), 0.0) + d.cwiseMax(0.0).norm();
+    });
+  };
+  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
+  for (const bool cylinder : {false, true}) {
+    int clear = 0;
+    double deepest = -1.0;
+    for (const auto& place : places) {
+      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
+      const auto signed_distance = cylinder ? cylinder_sd(place) : sphere_sd(place);
+      const auto view = view_of(scene.shape, place);
+      PlanOptions o = options_for(scene, place);
+      o.hand_ik.phalanx_clearance = true;
+      o.time_budget = 30.0;
+      const PlanResult r = plan(view.points, o);
+      for (const auto& g : r.grasps) {
+        if (!g.usable() || g.intrusion > o.max_intrusion) continue;
+        ++clear;
+        auto depth_of = [&](const auto& hand) {
+          const typename HandIk<std::decay_t<decltype(hand)>>::Joints q = g.hand_joints;
+          double worst = -1.0;
+          for (const Capsule& cap : hand.capsules(q)) {
+            for (int k = 0; k <= 20; ++k) worst = std::max(worst, cap.radius - signed_distance(g.palm_in_root * (cap.a + (cap.b - cap.a) * (k / 20.0))));
+          }
+          return worst;
+        };
+        deepest = std::max(deepest, g.manipulator == 0 ? depth_of(IcubRightHand{}) : depth_of(IcubLeftHand{}));
+      }
+    }
+    const std::string name = cylinder ? "cylinder" : "sphere";
+    MESSAGE(name << ": " << clear << " usable grasps counted clear, the deepest " << deepest * 1e3 << " mm into the true object");
+    CHECK(clear >= 1);
+    CHECK(deepest < 0.003);  // the judge's 2 mm, plus the view's noise and the completion's error
+  }
+}

@@ -112,6 +112,10 @@ struct PlanOptions {
   /// metres: grasps whose palm or phalanges go deeper into the object's ellipsoid (the single
   /// view completed by symmetry) rank after the grasps that stay clear.
   double max_intrusion = 0.002;
+  /// With HandIkOptions::phalanx_clearance: keep the phalanges clear of the completed surface
+  /// (the sampled contacts and their reflection through the object's centre) rather than of the
+  /// ellipsoid, and measure the intrusion for the ranking from it too.
+  bool clearance_surface = true;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -295,8 +299,10 @@ Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, 
 /// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
 /// ellipsoid (metres, along the ray from its centre; <= 0: clear). The capsules that end at a
 /// pad centre are left out: the pads touch the object by design.
+/// With `surface`, the depth is measured from it (its signed distance) instead of the ellipsoid.
 template <class Hand>
-double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object) {
+double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
+                         const SurfaceModel* surface = nullptr) {
   const typename HandIk<Hand>::Joints q = joints;
   const auto tips = hand.fingertips(q);
   double worst = -std::numeric_limits<double>::infinity();
@@ -305,6 +311,10 @@ double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const 
     const int steps = std::max(1, static_cast<int>(std::ceil((c.b - c.a).norm() / 0.002)));
     for (int k = 0; k <= steps; ++k) {
       const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
+      if (surface) {
+        worst = std::max(worst, c.radius - surface->signed_distance(p));
+        continue;
+      }
       const double r = (p - object.centre).norm();
       const double level = object.level(p);
       const double outside = level > 0.0 ? r * (1.0 - 1.0 / std::sqrt(level)) : -1.0;  // signed, along the ray
@@ -430,6 +440,20 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // each independent, so the result does not depend on the threads.
   const Ellipsoid object =
       detail::cloud_ellipsoid(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint, std::span<const Contact>(contacts.contacts()));
+  // With phalanx clearance, the phalanges keep clear of the completed surface: the contacts and
+  // their reflection through the ellipsoid's centre (the hidden side, by symmetry).
+  std::optional<SurfaceModel> surface;
+  if (options.hand_ik.phalanx_clearance && options.clearance_surface && contacts.size() > 0) {
+    std::vector<Eigen::Vector3d> points, normals;
+    for (const Contact& c : contacts.contacts()) {
+      points.push_back(c.position);
+      normals.push_back(c.normal);
+      points.push_back(2.0 * object.centre - c.position);
+      normals.push_back(-c.normal);
+    }
+    surface.emplace(std::move(points), std::move(normals), options.voxel_leaf);
+  }
+  const SurfaceModel* surface_ptr = surface ? &*surface : nullptr;
   constexpr std::size_t kManipulators = sizeof...(Manipulators);
   const std::size_t tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(tasks);
@@ -444,7 +468,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     using M = std::decay_t<decltype(man)>;
     const Triplet triplet = contacts.triplet(cand.indices);
     const auto th = Clock::now();
-    auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left));
+    auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left), std::nullopt, surface_ptr);
     // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
     // again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
     if (options.hand_ik.phalanx_clearance && !hand_solutions.front().success() && remaining() > 0.0)
@@ -517,7 +541,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       for (int round = 0; round < options.hand_arm_rounds && !reached && have_arm && g.hand_ik_success && remaining() > 0.0; ++round) {
         const Eigen::Isometry3d closest = man.arm.end_effector(g.arm_joints) * man.palm_in_end_effector;
         const auto th2 = Clock::now();
-        const auto again = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())), closest);
+        const auto again = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())), closest, surface_ptr);
         const double rehand = since(th2);
         hand_seconds[task] += rehand;
         arm_seconds[task] -= rehand;
@@ -554,7 +578,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
       g.arm_name = "none";
     }
-    if (g.hand_ik_success) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object);
+    if (g.hand_ik_success) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
     solved[task] = std::move(g);
   };
   {

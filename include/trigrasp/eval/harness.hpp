@@ -57,6 +57,10 @@ struct Trial {
   double mean_distance = 0.0;      ///< metres: the hand IK's pad-to-target error, mean of 3
   double mean_angle = 0.0;         ///< radians: force-normal angle, mean of 3 (pi is ideal)
   double seconds = 0.0;            ///< plan() wall clock
+  /// metres: how deep the chosen grasp's palm and phalanges go into the planner's own ellipsoid
+  /// (Grasp::intrusion; within PlanOptions::max_intrusion the planner counts the grasp clear).
+  double planner_intrusion = 0.0;
+  bool planner_clear = true;       ///< the planner counted the chosen grasp clear
   Judgement judgement;
 };
 
@@ -147,6 +151,8 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       }
       const Grasp& g = r.best();
       t.shape = g.shape;
+      t.planner_intrusion = g.intrusion;
+      t.planner_clear = g.intrusion <= po.max_intrusion;
       for (int f = 0; f < 3; ++f) {
         t.mean_distance += g.position_error[static_cast<std::size_t>(f)] / 3.0;
         t.mean_angle += g.force_normal_angle[static_cast<std::size_t>(f)] / 3.0;
@@ -216,6 +222,7 @@ inline std::string failure_summary(const std::vector<Trial>& trials) {
     int count = 0;
     std::map<std::string, int> objects;
     std::vector<double> depths;
+    int planner_clear = 0;  // penetrations the planner had counted clear
   };
   std::map<std::string, Group> groups;
   for (const auto& t : trials) {
@@ -223,14 +230,18 @@ inline std::string failure_summary(const std::vector<Trial>& trials) {
     Group& g = groups[t.failure_kind];
     ++g.count;
     ++g.objects[t.object];
-    if (t.failure_kind.find("penetration") != std::string::npos) g.depths.push_back(t.judgement.worst_penetration);
+    if (t.failure_kind.find("penetration") != std::string::npos) {
+      g.depths.push_back(t.judgement.worst_penetration);
+      g.planner_clear += t.planner_clear ? 1 : 0;
+    }
   }
   std::string out;
   for (auto& [kind, g] : groups) {
     out += "- " + std::to_string(g.count) + " x " + kind;
     if (!g.depths.empty()) {
       std::sort(g.depths.begin(), g.depths.end());
-      out += ", median depth " + std::to_string(static_cast<int>(std::lround(1e3 * g.depths[g.depths.size() / 2]))) + " mm";
+      out += ", median depth " + std::to_string(static_cast<int>(std::lround(1e3 * g.depths[g.depths.size() / 2]))) + " mm, " +
+             std::to_string(g.planner_clear) + " of them counted clear by the planner";
     }
     out += " (";
     bool first = true;

@@ -24,6 +24,7 @@
 #include "../detail/check.hpp"
 #include "../hand/hand_model.hpp"
 #include "../random.hpp"
+#include "surface.hpp"
 
 #include <nlopt.h>
 
@@ -102,10 +103,12 @@ struct HandIkOptions {
   int start_samples = 1024;
   int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
-  /// Keep the phalanges' and the palm's capsule end points outside the object's ellipsoid grown
-  /// by their radii (not the ends of the capsules that end at a pad, which touch by design).
-  /// Gradients in the finger joints by central differences of the capsules. Off by default: the
-  /// IK then fails on many triplets (the planner solves those again without it) and takes longer.
+  /// Keep the ends and midpoints of the phalanges' and the palm's capsules outside the object
+  /// by their radii (not the capsules that end at a pad, which touch by design): outside the
+  /// ellipsoid grown by the radius, or, when solve_all is given a SurfaceModel, at least a
+  /// radius from that surface. Gradients in the finger joints by central differences of the
+  /// capsules. Off by default: the IK then fails on many triplets (the planner solves those
+  /// again without it) and takes longer (trigrasp_bench_pipeline --clearance).
   bool phalanx_clearance = false;
 
   void validate() const {
@@ -211,13 +214,18 @@ struct HandIkProblem {
   std::array<Eigen::Vector3d, 3> normal{};  ///< per finger: outward unit normal
   Ellipsoid object;
   Eigen::Vector3d palm_centre = Eigen::Vector3d::Zero();  ///< palm frame
-  /// Capsule end points kept outside `grown` (the object's ellipsoid grown by their radius).
+  /// Capsule points kept outside `grown` (the object's ellipsoid grown by their radius), or a
+  /// radius from `surface` when it is set.
   struct ClearancePoint {
     std::size_t capsule = 0;
-    bool end_b = false;
+    double along = 0.0;  ///< 0: the capsule's end a, 1: end b, between: on its axis
     Ellipsoid grown;
+    double radius = 0.0;  ///< metres: the capsule's
   };
   std::vector<ClearancePoint> clearance;
+  /// When set, the clearance points keep their radius from this surface (signed distance)
+  /// instead of staying outside their grown ellipsoids.
+  const SurfaceModel* surface = nullptr;
   Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
   double tolerance = 1e-3;
   int evaluations = 0;
@@ -334,13 +342,16 @@ struct HandIkProblem {
     result[0] = all[3];
     if (grad) std::copy(all_grad.begin() + 3 * variables(), all_grad.begin() + 4 * variables(), grad);
   }
-  /// Each clearance point outside its grown ellipsoid: 1 - level(p) <= 0. The joint derivatives
-  /// of the capsule end points come from central differences (the hand model gives analytic
-  /// Jacobians for the pads only); those in the palm pose are analytic.
+  /// Each clearance point outside its grown ellipsoid: 1 - level(p) <= 0; with a surface,
+  /// radius - signed_distance(p) <= 0 (metres). The joint derivatives of the capsule points come
+  /// from central differences (the hand model gives analytic Jacobians for the pads only); those
+  /// in the palm pose are analytic.
   void phalanges_outside(double* result, const double* x, double* grad) const {
     const Pose s = pose(x);
     const std::vector<Capsule> caps = hand->capsules(s.q);
-    auto point = [](const std::vector<Capsule>& c, const ClearancePoint& k) { return k.end_b ? c[k.capsule].b : c[k.capsule].a; };
+    auto point = [](const std::vector<Capsule>& c, const ClearancePoint& k) {
+      return Eigen::Vector3d(c[k.capsule].a + k.along * (c[k.capsule].b - c[k.capsule].a));
+    };
     const int nv = variables();
     const std::size_t m = clearance.size();
     std::vector<std::vector<Capsule>> plus, minus;
@@ -359,11 +370,18 @@ struct HandIkProblem {
       const Ellipsoid& e = clearance[k].grown;
       const Eigen::Vector3d o = point(caps, clearance[k]);
       const Eigen::Vector3d c = s.p + s.rotation * o;
-      const Eigen::Vector3d ac = e.inverse_shape * (c - e.centre);
-      result[k] = 1.0 - (c - e.centre).dot(ac);
+      Eigen::RowVector3d dc;  // d result / d c
+      if (surface) {
+        Eigen::Vector3d g;
+        result[k] = clearance[k].radius - surface->signed_distance(c, &g);
+        dc = -g.transpose();
+      } else {
+        const Eigen::Vector3d ac = e.inverse_shape * (c - e.centre);
+        result[k] = 1.0 - (c - e.centre).dot(ac);
+        dc = -2.0 * ac.transpose();
+      }
       if (grad) {
         double* g = grad + k * static_cast<std::size_t>(nv);
-        const Eigen::RowVector3d dc = -2.0 * ac.transpose();
         for (int a = 0; a < 3; ++a) g[a] = dc[a];
         const Eigen::RowVector3d dw = -dc * s.rotation * skew(o) * s.jr;
         for (int a = 0; a < 3; ++a) g[3 + a] = dw[a];
@@ -478,7 +496,7 @@ class HandIk {
   /// HandIkOptions::phalanx_clearance is on.
   std::vector<typename detail::HandIkProblem<H>::ClearancePoint> clearance_for(const Ellipsoid& object) const {
     std::vector<typename detail::HandIkProblem<H>::ClearancePoint> out;
-    for (const auto& c : clearance_points_) out.push_back({c.capsule, c.end_b, detail::inflated(object, c.radius)});
+    for (const auto& c : clearance_points_) out.push_back({c.capsule, c.along, detail::inflated(object, c.radius), c.radius});
     return out;
   }
 
@@ -507,8 +525,12 @@ class HandIk {
   /// them to the arm in turn: the cheapest hand pose is not always one the arm can reach.
   /// `palm_start` (optional, same frame): the first pass starts every assignment from this palm
   /// pose instead of the rigid fit to the contacts (e.g. a pose the arm is known to reach).
+  /// `surface` (optional, same frame): with phalanx_clearance on, the capsule end points keep
+  /// their radius from it (its signed distance) instead of from the ellipsoid; the palm centre
+  /// stays outside the ellipsoid either way.
   std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
-                                  const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt) const {
+                                  const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt,
+                                  const SurfaceModel* surface = nullptr) const {
     detail::require_positive("HandIk::solve", "time_budget", time_budget);
     detail::check_contact_input(contacts);
     if (!object.centre.allFinite() || !object.inverse_shape.allFinite())
@@ -556,7 +578,10 @@ class HandIk {
       problem.joints = nq;
       problem.object = palm_clearance;
       problem.palm_centre = palm_centre_;
-      if (options_.phalanx_clearance) problem.clearance = clearance_for(object);
+      if (options_.phalanx_clearance) {
+        problem.clearance = clearance_for(object);
+        problem.surface = surface;
+      }
       problem.tolerance = options_.position_tolerance;
       const HandState<N> tips0 = hand_.fingertips(q0);
       std::array<Eigen::Vector3d, 3> tip_positions;
@@ -732,8 +757,8 @@ class HandIk {
     return ea < eb;
   }
 
-  // The capsule end points to keep clear: every end of every capsule, except both ends of a
-  // capsule that ends at a pad centre (the distal phalanx lies on the surface by design, its
+  // The capsule points to keep clear: both ends and the midpoint of every capsule, except the
+  // capsules that end at a pad centre (the distal phalanx lies on the surface by design, its
   // joint too), and each shared end once.
   void find_clearance_points() {
     const Joints q = 0.5 * (hand_.lower_limits() + hand_.upper_limits());
@@ -748,11 +773,11 @@ class HandIk {
     }
     for (std::size_t k = 0; k < caps.size(); ++k) {
       if (at_pad(caps[k].a) || at_pad(caps[k].b)) continue;
-      for (bool end_b : {false, true}) {
-        const Eigen::Vector3d p = end_b ? caps[k].b : caps[k].a;
+      for (double along : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector3d p = caps[k].a + along * (caps[k].b - caps[k].a);
         if (std::any_of(taken.begin(), taken.end(), [&](const Eigen::Vector3d& t) { return (t - p).norm() < 1e-6; })) continue;
         taken.push_back(p);
-        clearance_points_.push_back({k, end_b, caps[k].radius});
+        clearance_points_.push_back({k, along, caps[k].radius});
       }
     }
   }
@@ -856,7 +881,7 @@ class HandIk {
   double palm_radius_ = 0.0;
   struct ClearanceEnd {
     std::size_t capsule;
-    bool end_b;
+    double along;
     double radius;
   };
   std::vector<ClearanceEnd> clearance_points_;

@@ -1,0 +1,85 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// An object's surface as oriented samples (points with outward unit normals), for keeping the
+// palm and the phalanges out of the object where an ellipsoid cannot: a can's rims, a box's
+// corners, a mug's handle. The planner builds it from the view's contacts and their point
+// reflection through the object's centre (the hidden side, completed by symmetry).
+//
+// The signed distance of x (metres, > 0 outside) is the Gaussian-weighted mean, over the k
+// samples nearest to x, of each sample's plane distance (x - p_i) . n_i; its gradient is exact
+// for that fixed set of neighbours (tested against central differences). Units: metres; frame:
+// whatever frame the samples are in (the planner's root frame).
+#pragma once
+
+#include "../cloud/kdtree.hpp"
+#include "../detail/check.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+namespace trigrasp {
+
+class SurfaceModel {
+ public:
+  /// points and normals (outward, unit) pairwise; bandwidth (m): the weights' length scale;
+  /// neighbours: how many samples each query averages.
+  SurfaceModel(std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals, double bandwidth = 0.01,
+               std::size_t neighbours = 6)
+      : data_(std::make_shared<Data>()), bandwidth_(bandwidth), neighbours_(neighbours) {
+    const char* w = "SurfaceModel";
+    if (points.size() != normals.size()) detail::throw_invalid(w, "normals", normals.size(), "must pair with the points one to one");
+    if (points.empty()) detail::throw_invalid(w, "points", 0, "must not be empty");
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      if (!points[i].allFinite()) detail::throw_invalid(w, "point", i, "is not finite");
+      if (!normals[i].allFinite() || std::abs(normals[i].norm() - 1.0) > 1e-6) detail::throw_invalid(w, "normal", i, "must be a finite unit vector");
+    }
+    detail::require_positive(w, "bandwidth", bandwidth);
+    if (neighbours < 1) detail::throw_invalid(w, "neighbours", neighbours, "must be at least 1");
+    data_->points = std::move(points);
+    data_->normals = std::move(normals);
+    data_->tree = std::make_unique<KdTree<std::vector<Eigen::Vector3d>>>(data_->points);
+  }
+
+  std::size_t size() const { return data_->points.size(); }
+
+  /// Signed distance (m, > 0 outside) of x and, when `gradient` is given, its gradient.
+  double signed_distance(const Eigen::Vector3d& x, Eigen::Vector3d* gradient = nullptr) const {
+    const auto near = data_->tree->knn(x, neighbours_);
+    const double inv_h2 = 1.0 / (bandwidth_ * bandwidth_);
+    // Weights relative to the nearest sample's, so that far queries do not underflow.
+    const double d0 = (x - data_->points[near.front()]).squaredNorm();
+    double wsum = 0.0, num = 0.0;
+    Eigen::Vector3d dw_sum = Eigen::Vector3d::Zero(), dnum = Eigen::Vector3d::Zero();
+    for (const auto i : near) {
+      const Eigen::Vector3d e = x - data_->points[i];
+      const double w = std::exp(-(e.squaredNorm() - d0) * inv_h2);
+      const double plane = e.dot(data_->normals[i]);
+      wsum += w;
+      num += w * plane;
+      if (gradient) {
+        // d0 depends on x too; its term cancels in num / wsum (a common factor of every weight).
+        const Eigen::Vector3d dw = -2.0 * inv_h2 * w * e;
+        dw_sum += dw;
+        dnum += dw * plane + w * data_->normals[i];
+      }
+    }
+    const double sd = num / wsum;
+    if (gradient) *gradient = (dnum - sd * dw_sum) / wsum;
+    return sd;
+  }
+
+ private:
+  struct Data {
+    std::vector<Eigen::Vector3d> points, normals;
+    std::unique_ptr<KdTree<std::vector<Eigen::Vector3d>>> tree;  // refers to `points`: Data never moves
+  };
+  std::shared_ptr<Data> data_;
+  double bandwidth_;
+  std::size_t neighbours_;
+};
+
+}  // namespace trigrasp
