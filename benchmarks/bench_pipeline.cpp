@@ -3,7 +3,7 @@
 // median over `--repeat` runs per cloud), whether a grasp was found, and why not.
 //
 //   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n] [--stagnation n]
-//       [--area-fraction f] [--mid-range-ik-starts]
+//       [--area-fraction f] [--mid-range-ik-starts] [--clearance | --no-clearance] [--reserve r]
 //
 // --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
 // the search's time against the cost it reaches ("best cost": the lowest search cost over the
@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   double area_fraction = PlanOptions{}.area_fraction;
   bool mid_range_starts = false;
   int clearance = -1;  // -1: the planner's default
+  int reserve = -1;    // -1: the planner's default
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) mid_range_starts = true;
     else if (!std::strcmp(argv[i], "--clearance")) clearance = 1;
+    else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) reserve = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-clearance")) clearance = 0;
     else data_dir = argv[i];
   }
@@ -62,6 +64,7 @@ int main(int argc, char** argv) {
     if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
     o.area_fraction = area_fraction;
     if (clearance >= 0) o.hand_ik.phalanx_clearance = clearance == 1;
+    if (reserve >= 0) o.reserve_triplets_per_shape = static_cast<std::size_t>(reserve);
     if (mid_range_starts) {  // the hand IK's previous first pass
       o.hand_ik.start_samples = 0;
       o.hand_ik.screening_starts = 1;

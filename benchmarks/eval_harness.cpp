@@ -6,12 +6,14 @@
 // Tables I and II, then the failures grouped by reason.
 //
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
-//                                    [--triplets K] [--area-fraction F] [--mid-range-ik-starts]
+//                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
 //
-// --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept out of the object's
-// ellipsoid during the hand IK; off by default); --triplets and --area-fraction set the
-// planner's triplets_per_shape (1) and area_fraction (0.5); --mid-range-ik-starts starts the hand
-// IK's first pass from mid-range joints (the previous default) instead of sampled configurations.
+// --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
+// completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
+// --reserve set the planner's triplets_per_shape (1), area_fraction (0.5) and
+// reserve_triplets_per_shape (0: the next best triplets, solved when no grasp is clear and
+// usable); --mid-range-ik-starts starts the hand IK's first pass from mid-range joints (the
+// previous default) instead of sampled configurations.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -38,6 +40,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) {  // the hand IK's previous first pass
       options.plan.hand_ik.start_samples = 0;
       options.plan.hand_ik.screening_starts = 1;

@@ -10,6 +10,7 @@
 #include <trigrasp/quality.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -37,7 +38,10 @@ void print_help() {
       "  --radius R          normal neighbourhood radius, metres (default 0.0065: the fingertip)\n"
       "  --triplets K        triplets kept per grasp shape (default 1)\n"
       "  --area-fraction F   the search favours triangles up to F x the hand's largest (default 0.5)\n"
-      "  --clearance         keep the palm and phalanges out of the object's ellipsoid in the hand IK\n"
+      "  --clearance         keep the palm and phalanges a capsule radius from the object (the view\n"
+      "                      completed by symmetry) in the hand IK; slower, fewer grasps into the object\n"
+      "  --reserve R         keep R more triplets per shape, solved only when no grasp is clear of the\n"
+      "                      object and reachable (default 0)\n"
       "                      (slower; grasps that stay clear of the unseen side more often)\n"
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
@@ -95,6 +99,10 @@ int main(int argc, char** argv) {
       options.area_fraction = number(i, argc, argv, "--area-fraction");
     } else if (a == "--clearance") {
       options.hand_ik.phalanx_clearance = true;
+    } else if (a == "--reserve") {
+      const double r = number(i, argc, argv, "--reserve");
+      if (!(r >= 0.0 && r <= 100.0 && r == std::floor(r))) usage_error("--reserve is a whole number from 0 to 100");
+      options.reserve_triplets_per_shape = static_cast<std::size_t>(r);
     } else if (a == "--seed") {
       options.seed = static_cast<std::uint64_t>(number(i, argc, argv, "--seed"));
     } else if (a == "--budget") {

@@ -402,3 +402,48 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
     CHECK(deepest < 0.003);  // the judge's 2 mm, plus the view's noise and the completion's error
   }
 }
+
+TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first ones is clear and usable") {
+  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
+  int used = 0, unused = 0;
+  for (const bool cylinder : {false, true}) {
+    for (const auto& place : places) {
+      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
+      const auto view = view_of(scene.shape, place);
+      PlanOptions o = options_for(scene, place);
+      o.time_budget = 30.0;  // no deadline may decide anything here
+      o.hand_ik.time_budget = 30.0;
+      o.arm_ik.time_budget = 30.0;
+      o.hand_ik.phalanx_clearance = true;  // "clear" measured from the completed surface
+      const PlanResult first = plan(view.points, o);
+      o.reserve_triplets_per_shape = 2;
+      const PlanResult with_reserve = plan(view.points, o);
+      const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(),
+                                           [&](const Grasp& g) { return g.usable() && g.intrusion <= o.max_intrusion; });
+      CAPTURE(scene.name);
+      if (clear_first) {
+        // Nothing more solved: the same grasps, the same answer.
+        ++unused;
+        CHECK(with_reserve.grasps.size() == first.grasps.size());
+        REQUIRE(with_reserve.found());
+        CHECK(same_grasp(with_reserve.best(), first.best()));
+      } else {
+        // The reserve solved too: more grasps, and the answer no worse by the ranking.
+        ++used;
+        CHECK(with_reserve.grasps.size() > first.grasps.size());
+        if (first.found()) {
+          REQUIRE(with_reserve.found());
+          const Grasp& a = with_reserve.best();
+          const Grasp& b = first.best();
+          CHECK((a.intrusion <= o.max_intrusion || a.intrusion <= b.intrusion));
+        }
+      }
+    }
+  }
+  MESSAGE("reserve solved on " << used << " of " << used + unused << " views");
+  CHECK(used >= 1);
+  CHECK(unused >= 1);
+  PlanOptions bad;
+  bad.reserve_triplets_per_shape = 101;
+  CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
+}
