@@ -380,7 +380,9 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
       const auto view = view_of(scene.shape, place);
       PlanOptions o = options_for(scene, place);
       o.hand_ik.phalanx_clearance = true;
-      o.time_budget = 30.0;
+      o.time_budget = 30.0;  // no deadline may decide anything here (a sanitizer build is 10x slower)
+      o.hand_ik.time_budget = 30.0;
+      o.arm_ik.time_budget = 30.0;
       const PlanResult r = plan(view.points, o);
       for (const auto& g : r.grasps) {
         if (!g.usable() || g.intrusion > o.max_intrusion) continue;
