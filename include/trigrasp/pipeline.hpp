@@ -13,9 +13,10 @@
 //      hand's poses, hand and arm IK solved together from the arm's closest approach;
 //   6. the ranked grasps, with the reason and the stage when there are none.
 // Ranking (independent of thread timing): grasps whose hand IK succeeded and whose palm pose the
-// arm reaches come first; among them, those whose palm and phalanges stay clear of the object's
-// ellipsoid (within `max_intrusion`; the ellipsoid completes the single view by symmetry) before
-// those that do not, and among those that do not, the shallowest first; then by hand IK cost
+// arm reaches come first; among them, those whose palm and phalanges stay clear of the object
+// (within `max_intrusion` of its ellipsoid, or with phalanx clearance of the completed surface;
+// both complete the single view by symmetry) before those that do not, and among those that do
+// not, the shallowest first; then by hand IK cost
 // (sum_i 1 + z_i . n_i); when the best is clear, costs within `cost_tie` of it count as equal,
 // and among those the highest manipulability comes first; remaining ties by candidate order
 // (shape, then search rank) and manipulator order.
@@ -203,7 +204,8 @@ struct Grasp {
   double manipulability = 0.0;
   std::string arm_reason;
   /// Metres the palm and phalanx capsules (not the distal ones, whose pads touch) go into the
-  /// object's ellipsoid, the completed single view (<= 0: clear).
+  /// completed single view: its ellipsoid, or with phalanx clearance (and clearance_surface) its
+  /// surface (<= 0: clear).
   double intrusion = 0.0;
 
   bool usable() const { return hand_ik_success && reachable; }
@@ -433,11 +435,18 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     int desired_shape;
     TripletEvaluation evaluation;
   };
-  std::vector<Candidate> candidates, reserve;
-  for (const auto& r : result.searches) {
-    for (std::size_t k = 0; k < r.best.size(); ++k) {
-      (k < options.triplets_per_shape ? candidates : reserve).push_back({r.best[k].indices, r.desired_shape, r.best[k].evaluation});
+  // The first K of every shape, then the reserve (those after K), each in shape order.
+  std::vector<Candidate> candidates;
+  std::size_t first_candidates = 0;
+  for (const bool in_reserve : {false, true}) {
+    for (const auto& r : result.searches) {
+      for (std::size_t k = 0; k < r.best.size(); ++k) {
+        if ((k >= options.triplets_per_shape) == in_reserve) candidates.push_back({r.best[k].indices, r.desired_shape, r.best[k].evaluation});
+      }
     }
+    if (!in_reserve) first_candidates = candidates.size();
+  }
+  for (const auto& r : result.searches) {
     if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
   }
   if (candidates.empty()) {
@@ -465,11 +474,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
   const SurfaceModel* surface_ptr = surface ? &*surface : nullptr;
   constexpr std::size_t kManipulators = sizeof...(Manipulators);
-  // Room for the reserve too; the tasks of candidate c and manipulator m are c * kManipulators + m.
-  const std::size_t all_tasks = (candidates.size() + reserve.size()) * kManipulators;
+  // The task of candidate c and manipulator m is c * kManipulators + m, the reserve's included.
+  const std::size_t all_tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(all_tasks);
   std::vector<double> hand_seconds(all_tasks, 0.0), arm_seconds(all_tasks, 0.0);
-  candidates.insert(candidates.end(), reserve.begin(), reserve.end());
   // One hand IK solver per manipulator (each measures its hand's reach once).
   const auto hand_iks = std::apply(
       [&](const auto&... man) { return std::make_tuple(HandIk<std::decay_t<decltype(man.hand)>>(man.hand, options.hand_ik)...); },
@@ -606,13 +614,14 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       }(std::index_sequence_for<Manipulators...>{});
     });
   };
-  const std::size_t first_round = (candidates.size() - reserve.size()) * kManipulators;
+  const double max_intrusion = options.max_intrusion;
+  auto clear = [max_intrusion](const Grasp& g) { return g.intrusion <= max_intrusion; };
+  const std::size_t first_round = first_candidates * kManipulators;
   run_tasks(0, first_round);
   std::size_t tasks = first_round;
-  const bool clear_found = std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(first_round), [&](const auto& g) {
-    return g && g->usable() && g->intrusion <= options.max_intrusion;
-  });
-  if (!clear_found && !reserve.empty() && remaining() > 0.0) {
+  const bool clear_found = std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(first_round),
+                                       [&](const auto& g) { return g && g->usable() && clear(*g); });
+  if (!clear_found && first_round < all_tasks && remaining() > 0.0) {
     run_tasks(first_round, all_tasks);
     tasks = all_tasks;
   }
@@ -624,8 +633,6 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
 
   // 6. Ranking.
-  const double max_intrusion = options.max_intrusion;
-  auto clear = [max_intrusion](const Grasp& g) { return g.intrusion <= max_intrusion; };
   std::stable_sort(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (clear(a) != clear(b)) return clear(a);

@@ -57,8 +57,9 @@ struct Trial {
   double mean_distance = 0.0;      ///< metres: the hand IK's pad-to-target error, mean of 3
   double mean_angle = 0.0;         ///< radians: force-normal angle, mean of 3 (pi is ideal)
   double seconds = 0.0;            ///< plan() wall clock
-  /// metres: how deep the chosen grasp's palm and phalanges go into the planner's own ellipsoid
-  /// (Grasp::intrusion; within PlanOptions::max_intrusion the planner counts the grasp clear).
+  /// metres: how deep the chosen grasp's palm and phalanges go into the planner's own model of
+  /// the object (Grasp::intrusion: the ellipsoid, or with phalanx clearance the completed
+  /// surface; within PlanOptions::max_intrusion the planner counts the grasp clear).
   double planner_intrusion = 0.0;
   bool planner_clear = true;       ///< the planner counted the chosen grasp clear
   Judgement judgement;

@@ -99,7 +99,7 @@ struct HandIkOptions {
   /// chosen: for each assignment, the `screening_starts` samples whose pads, moved rigidly onto
   /// the targets, land closest and push most against the normals (0: the first pass starts from
   /// mid-range joints). On the YCB views (trigrasp_bench_hand_ik) this raised the mean angle from
-  /// 2.48 to 2.65 rad with fewer evaluations than the mid-range start.
+  /// 2.48 to 2.63 rad with fewer evaluations than the mid-range start.
   int start_samples = 1024;
   int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
@@ -525,7 +525,7 @@ class HandIk {
   /// them to the arm in turn: the cheapest hand pose is not always one the arm can reach.
   /// `palm_start` (optional, same frame): the first pass starts every assignment from this palm
   /// pose instead of the rigid fit to the contacts (e.g. a pose the arm is known to reach).
-  /// `surface` (optional, same frame): with phalanx_clearance on, the capsule end points keep
+  /// `surface` (optional, same frame): with phalanx_clearance on, the capsule points keep
   /// their radius from it (its signed distance) instead of from the ellipsoid; the palm centre
   /// stays outside the ellipsoid either way.
   std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
@@ -543,6 +543,8 @@ class HandIk {
     const int nq = static_cast<int>(lo.size());
     const Eigen::Vector3d centroid = (contacts[0].position + contacts[1].position + contacts[2].position) / 3.0;
     const Ellipsoid palm_clearance = detail::inflated(object, palm_radius_);
+    // The clearance points' grown ellipsoids: once per call, shared by every start.
+    const auto clearance = options_.phalanx_clearance ? clearance_for(object) : std::vector<typename detail::HandIkProblem<H>::ClearancePoint>{};
 
     std::vector<std::array<int, 3>> assignments;
     std::array<int, 3> perm{0, 1, 2};
@@ -578,17 +580,15 @@ class HandIk {
       problem.joints = nq;
       problem.object = palm_clearance;
       problem.palm_centre = palm_centre_;
-      if (options_.phalanx_clearance) {
-        problem.clearance = clearance_for(object);
-        problem.surface = surface;
-      }
+      problem.clearance = clearance;
+      if (options_.phalanx_clearance) problem.surface = surface;
       problem.tolerance = options_.position_tolerance;
       const HandState<N> tips0 = hand_.fingertips(q0);
       std::array<Eigen::Vector3d, 3> tip_positions;
       for (std::size_t f = 0; f < 3; ++f) {
         const auto& c = contacts[static_cast<std::size_t>(assignment[f])];
         problem.normal[f] = c.normal;
-        problem.target[f] = c.position + hand_.fingertip_radius() * c.normal;
+        problem.target[f] = pad_target(c);
         tip_positions[f] = tips0[f].position;
       }
       const Eigen::Isometry3d fit = first_start && palm_start ? *palm_start : detail::rigid_fit(tip_positions, problem.target);
@@ -813,6 +813,8 @@ class HandIk {
     }
     start_table_ = std::move(table);
   }
+  /// Where a pad centre goes for a contact: moved out by the fingertip radius along the normal.
+  Eigen::Vector3d pad_target(const Contact& c) const { return c.position + hand_.fingertip_radius() * c.normal; }
   /// The distances between the targets (contacts moved out by the fingertip radius) fit the
   /// sampled pad spans of the fingers they are assigned to, with a margin for unsampled extremes.
   bool within_spans(const Triplet& contacts, const std::array<int, 3>& contact_of_finger) const {
@@ -820,8 +822,7 @@ class HandIk {
       const auto [i, j] = kTripletPairs[p];  // fingers i, j
       const auto& a = contacts[static_cast<std::size_t>(contact_of_finger[i])];
       const auto& b = contacts[static_cast<std::size_t>(contact_of_finger[j])];
-      const double r = hand_.fingertip_radius();
-      const double d = ((a.position + r * a.normal) - (b.position + r * b.normal)).norm();
+      const double d = (pad_target(a) - pad_target(b)).norm();
       const double margin = 0.005 + 0.05 * spans_[p].second;
       if (d > spans_[p].second + margin || d < spans_[p].first - margin) return false;
     }
@@ -844,7 +845,7 @@ class HandIk {
     for (std::size_t f = 0; f < 3; ++f) {
       const auto& c = contacts[static_cast<std::size_t>(assignment[f])];
       normal[f] = c.normal;
-      target[f] = c.position + hand_.fingertip_radius() * c.normal;
+      target[f] = pad_target(c);
     }
     std::array<double, 3> span{};
     for (std::size_t p = 0; p < 3; ++p) span[p] = (target[kTripletPairs[p][0]] - target[kTripletPairs[p][1]]).norm();
