@@ -77,3 +77,15 @@ if(TARGET trigrasp-plan)
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
 endif()
+
+# The planner built with -march=native, as users tuning for their machine build it: with AVX the
+# Eigen members of solutions and grasps are over-aligned (see trigrasp/detail/sort.hpp).
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-march=native TRIGRASP_HAS_MARCH_NATIVE)
+if(TRIGRASP_HAS_MARCH_NATIVE)
+  add_executable(trigrasp_native_tests test_main.cpp test_native_build.cpp)
+  target_link_libraries(trigrasp_native_tests PRIVATE trigrasp::trigrasp trigrasp::ik doctest::doctest trigrasp_project_options)
+  # GCC 12's own AVX-512 intrinsic headers warn (falsely) about uninitialised values under Eigen.
+  target_compile_options(trigrasp_native_tests PRIVATE -march=native -Wno-uninitialized -Wno-maybe-uninitialized)
+  doctest_discover_tests(trigrasp_native_tests TEST_PREFIX "native: ")
+endif()

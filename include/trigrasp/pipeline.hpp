@@ -32,6 +32,7 @@
 #include "cloud/kdtree.hpp"
 #include "costs.hpp"
 #include "detail/parallel.hpp"
+#include "detail/sort.hpp"
 #include "force_closure.hpp"
 #include "hand/hand_model.hpp"
 #include "hand/icub_hand.hpp"
@@ -633,7 +634,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
 
   // 6. Ranking.
-  std::stable_sort(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
+  detail::stable_sort_aligned(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (clear(a) != clear(b)) return clear(a);
     if (!clear(a) && a.hand_ik_success && b.hand_ik_success && a.intrusion != b.intrusion) return a.intrusion < b.intrusion;
@@ -648,8 +649,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     const bool first_clear = clear(result.grasps[0]);
     std::size_t band = 0;
     while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) == first_clear) ++band;
-    std::stable_sort(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
-                     [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
+    detail::stable_sort_aligned(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
+                                [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
   }
   result.seconds.total = since(t0);
   if (usable == 0) {

@@ -22,6 +22,7 @@
 
 #include "../contact.hpp"
 #include "../detail/check.hpp"
+#include "../detail/sort.hpp"
 #include "../hand/hand_model.hpp"
 #include "../random.hpp"
 #include "surface.hpp"
@@ -697,7 +698,7 @@ class HandIk {
       }
     }
     if (successes.empty()) return {best};
-    std::stable_sort(successes.begin(), successes.end(), [](const Solution& a, const Solution& b) { return a.cost < b.cost; });
+    detail::stable_sort_aligned(successes.begin(), successes.end(), [](const Solution& a, const Solution& b) { return a.cost < b.cost; });
     for (auto& s : successes) {
       s.evaluations = best.evaluations;
       s.starts_run = best.starts_run;
