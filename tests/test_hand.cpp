@@ -13,6 +13,12 @@ using namespace trigrasp;
 
 // The iCub 2.5 URDF's hand (fitted): its Jacobians and round trips too.
 using IcubRightHandV2_5 = IcubHand<Side::Right, IcubHandVersion::V2_5>;
+// The iCub's right hand without its capsule Jacobians: the clearance gradients fall back to
+// central differences of the capsules (as for a hand from URDF).
+struct NumericCapsulesHand : IcubRightHand {
+  void capsule_jacobians() const = delete;
+};
+static_assert(HandModel<NumericCapsulesHand> && !HasCapsuleJacobians<NumericCapsulesHand>);
 #define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, IcubRightHandV2_5, BarrettHand
 
 namespace {
@@ -101,6 +107,8 @@ TEST_CASE("surface model: signed distance of a sampled sphere against the exact 
   CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d(0, 0, 2)}), std::invalid_argument);
   CHECK_THROWS_AS(SurfaceModel({Eigen::Vector3d::Constant(std::nan(""))}, {Eigen::Vector3d::UnitZ()}), std::invalid_argument);
   CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, 0), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, SurfaceModel::kMaxNeighbours + 1), std::invalid_argument);
 }
 
 TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TRIGRASP_TEST_HANDS) {
@@ -126,6 +134,31 @@ TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TR
     for (const auto& t : tips) CHECK(t.push.norm() == doctest::Approx(1.0).epsilon(1e-12));
   }
   MESSAGE(hand.name() << ": worst Jacobian error " << worst);
+  CHECK(worst < 1e-8);
+}
+
+TEST_CASE_TEMPLATE("capsule Jacobians match central finite differences of the capsules", H, TRIGRASP_TEST_HANDS) {
+  static_assert(HasCapsuleJacobians<H>);
+  const H hand;
+  Rng rng(8);
+  const double h = 1e-6;
+  double worst = 0.0;
+  for (int trial = 0; trial < 50; ++trial) {
+    const auto q = random_joints(hand, rng);
+    const auto caps = hand.capsules(q);
+    const auto jac = hand.capsule_jacobians(q);
+    REQUIRE(jac.size() == caps.size());
+    for (int j = 0; j < static_cast<int>(q.size()); ++j) {
+      auto qp = q, qm = q;
+      qp[j] += h;
+      qm[j] -= h;
+      const auto cp = hand.capsules(qp), cm = hand.capsules(qm);
+      for (std::size_t c = 0; c < caps.size(); ++c) {
+        worst = std::max({worst, ((cp[c].a - cm[c].a) / (2 * h) - jac[c].a.col(j)).norm(), ((cp[c].b - cm[c].b) / (2 * h) - jac[c].b.col(j)).norm()});
+      }
+    }
+  }
+  MESSAGE(hand.name() << ": worst capsule Jacobian error " << worst);
   CHECK(worst < 1e-8);
 }
 
@@ -172,7 +205,8 @@ TEST_CASE("Barrett: fingers 1 and 2 mirror each other, and closing brings every 
   }
 }
 
-TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central finite differences", H, TRIGRASP_TEST_HANDS) {
+TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central finite differences", H, TRIGRASP_TEST_HANDS,
+                   NumericCapsulesHand) {
   const H hand;
   Rng rng(11);
   double worst = 0.0;
@@ -222,8 +256,9 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
         const double an = gc[static_cast<std::size_t>(i * n + k)];
         worst = std::max(worst, std::abs(fdc - an) / (1.0 + std::abs(an)));
       }
-      // The clearance constraints (their joint columns are central differences inside; the
-      // palm-pose columns analytic): both against differences of the whole constraint.
+      // The clearance constraints (their joint columns from the capsule Jacobians, or central
+      // differences inside for NumericCapsulesHand; the palm-pose columns analytic): both
+      // against differences of the whole constraint.
       std::vector<double> kp(m), km(m);
       p.phalanges_outside(kp.data(), xp.data(), nullptr);
       p.phalanges_outside(km.data(), xm.data(), nullptr);

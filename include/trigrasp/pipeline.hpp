@@ -505,7 +505,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     g.size_cost = cand.evaluation.size_cost;
     g.shape_cost = cand.evaluation.shape_cost;
     g.search_cost = cand.evaluation.cost;
-    g.force_closure_margin = force_closure_margin(triplet, options.mu, 1e-6);
+    // The margin is the triplet's alone: computed by the first manipulator's task (a bisection
+    // of about twenty exact tests), copied to the others' below.
+    if (m == 0) g.force_closure_margin = force_closure_margin(triplet, options.mu, 1e-6);
     if (options.quality) g.quality = options.quality(triplet, options.mu);
     g.manipulator = m;
     g.manipulator_label = man.label;
@@ -625,6 +627,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   if (!clear_found && first_round < all_tasks && remaining() > 0.0) {
     run_tasks(first_round, all_tasks);
     tasks = all_tasks;
+  }
+  for (std::size_t task = 0; task < tasks; ++task) {
+    const std::size_t first_of_candidate = task - task % kManipulators;
+    if (solved[task] && task != first_of_candidate) {
+      solved[task]->force_closure_margin = solved[first_of_candidate] ? solved[first_of_candidate]->force_closure_margin
+                                                                      : force_closure_margin(solved[task]->contacts, options.mu, 1e-6);
+    }
   }
   for (std::size_t task = 0; task < tasks; ++task) {
     result.seconds.hand_ik += hand_seconds[task];

@@ -92,13 +92,25 @@ class KdTree {
     if (k == 0) return {};
     std::vector<std::size_t> local(k);
     std::vector<double> d2(k);
-    nanoflann::KNNResultSet<double, std::size_t> set(k);
-    set.init(local.data(), d2.data());
-    index_->findNeighbors(set, query.data(), nanoflann::SearchParams());
+    k = knn_into(query, k, local.data(), d2.data());
     std::vector<PointIndex> out;
-    out.reserve(set.size());
-    for (std::size_t i = 0; i < set.size(); ++i) out.push_back(adaptor_->to_cloud(local[i]));
+    out.reserve(k);
+    for (std::size_t i = 0; i < k; ++i) out.push_back(static_cast<PointIndex>(local[i]));
     return out;
+  }
+
+  /// The same without allocating, for hot loops: writes the cloud indices and squared distances
+  /// of the (up to) k nearest points, nearest first, into the caller's arrays (room for k each)
+  /// and returns how many it wrote.
+  std::size_t knn_into(const Eigen::Vector3d& query, std::size_t k, std::size_t* index, double* squared_distance) const {
+    k = std::min(k, finite_count_);
+    if (k == 0) return 0;
+    nanoflann::KNNResultSet<double, std::size_t> set(k);
+    set.init(index, squared_distance);
+    index_->findNeighbors(set, query.data(), nanoflann::SearchParams());
+    const std::size_t found = set.size();
+    for (std::size_t i = 0; i < found; ++i) index[i] = adaptor_->to_cloud(index[i]);
+    return found;
   }
 
   /// Cloud index of the point nearest to `query` and its squared distance; an empty tree

@@ -83,6 +83,14 @@ class BarrettHand {
     return out;
   }
 
+  /// The Jacobians of capsules(q)'s ends (the palm's are zero), same order.
+  std::vector<CapsuleJacobian<kActuatedJoints>> capsule_jacobians(const Joints& q) const {
+    std::vector<CapsuleJacobian<kActuatedJoints>> out;
+    out.push_back({Eigen::Matrix<double, 3, kActuatedJoints>::Zero(), Eigen::Matrix<double, 3, kActuatedJoints>::Zero()});
+    for (const auto& finger : fingers_) append_finger_capsule_jacobians(finger, q, out);
+    return out;
+  }
+
  private:
   std::array<DhFinger<kActuatedJoints>, 3> fingers_{};
   Joints lower_, upper_;

@@ -83,6 +83,20 @@ concept HandModel = requires(const H& hand, const Eigen::Matrix<double, H::kActu
   { hand.kinematic_joints(q) } -> std::convertible_to<Eigen::VectorXd>;
 };
 
+/// The Jacobians of a capsule's two ends in the actuated joints (palm frame, metres per radian).
+template <int N>
+struct CapsuleJacobian {
+  Eigen::Matrix<double, 3, N> a, b;
+};
+
+/// Optional, for speed: a hand that also gives capsule_jacobians(q), one per capsule of
+/// capsules(q) and in the same order. The hand IK's phalanx clearance then uses them; otherwise
+/// it differentiates capsules(q) numerically (two calls per joint).
+template <class H>
+concept HasCapsuleJacobians = HandModel<H> && requires(const H& hand, const Eigen::Matrix<double, H::kActuatedJoints, 1>& q) {
+  { hand.capsule_jacobians(q) } -> std::convertible_to<std::vector<CapsuleJacobian<H::kActuatedJoints>>>;
+};
+
 template <class H>
 constexpr void require_hand_model() {
   static_assert(HandModel<H>,
@@ -171,6 +185,34 @@ struct DhFinger {
     return out;
   }
 
+  /// The Jacobians of joint_origins(q) in q, in the same order: origin k moves with the joints
+  /// before it, d o / d theta_j = z_j x (o - o_j), chained through the coupling.
+  std::vector<Eigen::Matrix<double, 3, N>> joint_origin_jacobians(const Eigen::Matrix<double, N, 1>& q) const {
+    const auto theta = angles(q);
+    std::array<Eigen::Vector3d, kMaxLinks> axis, origin;
+    std::vector<Eigen::Vector3d> points;
+    Eigen::Isometry3d t = base;
+    points.push_back(t.translation());
+    for (int k = 0; k < link_count; ++k) {
+      axis[static_cast<std::size_t>(k)] = t.linear().col(2);
+      origin[static_cast<std::size_t>(k)] = t.translation();
+      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
+      points.push_back(t.translation());
+    }
+    points.push_back(t * pad_in_last);
+    std::vector<Eigen::Matrix<double, 3, N>> out;
+    out.reserve(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      // points[i] lies after links 0 .. i-1 (the pad, the last, after all of them).
+      const int moved_by = std::min(static_cast<int>(i), link_count);
+      Eigen::Matrix<double, 3, kMaxLinks> dp = Eigen::Matrix<double, 3, kMaxLinks>::Zero();
+      for (int k = 0; k < moved_by; ++k)
+        dp.col(k) = axis[static_cast<std::size_t>(k)].cross(points[i] - origin[static_cast<std::size_t>(k)]);
+      out.emplace_back(dp * coupling);
+    }
+    return out;
+  }
+
   /// Pad centre and pushing direction with their Jacobians: joint k turns about the z axis of
   /// frame k-1, so dp/dtheta_k = z x (p - o) and dz/dtheta_k = z x push; then chain through the coupling.
   FingertipState<N> state(const Eigen::Matrix<double, N, 1>& q) const {
@@ -204,6 +246,17 @@ void append_finger_capsules(const DhFinger<N>& finger, const Eigen::Matrix<doubl
   const auto o = finger.joint_origins(q);
   for (std::size_t k = 1; k < o.size(); ++k) {
     if ((o[k] - o[k - 1]).norm() > 1e-4) out.push_back(Capsule{o[k - 1], o[k], radius, part});
+  }
+}
+
+/// The Jacobians of the capsules append_finger_capsules adds, in the same order.
+template <int N>
+void append_finger_capsule_jacobians(const DhFinger<N>& finger, const Eigen::Matrix<double, N, 1>& q,
+                                     std::vector<CapsuleJacobian<N>>& out) {
+  const auto o = finger.joint_origins(q);
+  const auto j = finger.joint_origin_jacobians(q);
+  for (std::size_t k = 1; k < o.size(); ++k) {
+    if ((o[k] - o[k - 1]).norm() > 1e-4) out.push_back(CapsuleJacobian<N>{j[k - 1], j[k]});
   }
 }
 

@@ -115,6 +115,14 @@ class IcubHand {
     return out;
   }
 
+  /// The Jacobians of capsules(q)'s ends (the palm's are zero), same order.
+  std::vector<CapsuleJacobian<kActuatedJoints>> capsule_jacobians(const Joints& q) const {
+    std::vector<CapsuleJacobian<kActuatedJoints>> out;
+    out.push_back({Eigen::Matrix<double, 3, kActuatedJoints>::Zero(), Eigen::Matrix<double, 3, kActuatedJoints>::Zero()});
+    for (const auto& finger : fingers_) append_finger_capsule_jacobians(finger, q, out);
+    return out;
+  }
+
  private:
   // The iCub 2.5 URDF's hand (iCubGazeboV2_5_visuomanip: r_/l_hand_dh_frame to the *_tip
   // frames): iKin's chains with every base, link and pad fitted to the URDF by least squares

@@ -344,9 +344,9 @@ struct HandIkProblem {
     if (grad) std::copy(all_grad.begin() + 3 * variables(), all_grad.begin() + 4 * variables(), grad);
   }
   /// Each clearance point outside its grown ellipsoid: 1 - level(p) <= 0; with a surface,
-  /// radius - signed_distance(p) <= 0 (metres). The joint derivatives of the capsule points come
-  /// from central differences (the hand model gives analytic Jacobians for the pads only); those
-  /// in the palm pose are analytic.
+  /// radius - signed_distance(p) <= 0 (metres). The joint derivatives of the capsule points are
+  /// the hand's capsule_jacobians when it has them (HasCapsuleJacobians), otherwise central
+  /// differences of capsules(q); those in the palm pose are analytic.
   void phalanges_outside(double* result, const double* x, double* grad) const {
     const Pose s = pose(x);
     const std::vector<Capsule> caps = hand->capsules(s.q);
@@ -357,9 +357,12 @@ struct HandIkProblem {
     const std::size_t m = clearance.size();
     std::vector<std::vector<Capsule>> plus, minus;
     constexpr double h = 1e-6;
+    constexpr bool analytic = HasCapsuleJacobians<H>;
+    std::vector<CapsuleJacobian<H::kActuatedJoints>> jacobians;
     if (grad) {
       std::fill(grad, grad + m * static_cast<std::size_t>(nv), 0.0);
-      for (int j = 0; j < joints; ++j) {
+      if constexpr (analytic) jacobians = hand->capsule_jacobians(s.q);
+      for (int j = 0; j < joints && !analytic; ++j) {
         Joints qp = s.q, qm = s.q;
         qp[j] += h;
         qm[j] -= h;
@@ -386,9 +389,15 @@ struct HandIkProblem {
         for (int a = 0; a < 3; ++a) g[a] = dc[a];
         const Eigen::RowVector3d dw = -dc * s.rotation * skew(o) * s.jr;
         for (int a = 0; a < 3; ++a) g[3 + a] = dw[a];
-        for (int j = 0; j < joints; ++j) {
-          const Eigen::Vector3d d = (point(plus[static_cast<std::size_t>(j)], clearance[k]) - point(minus[static_cast<std::size_t>(j)], clearance[k])) / (2.0 * h);
-          g[6 + j] = dc * (s.rotation * d);
+        if constexpr (analytic) {
+          const auto& jc = jacobians[clearance[k].capsule];
+          const Eigen::RowVectorXd dq = dc * s.rotation * (jc.a + clearance[k].along * (jc.b - jc.a));
+          for (int j = 0; j < joints; ++j) g[6 + j] = dq[j];
+        } else {
+          for (int j = 0; j < joints; ++j) {
+            const Eigen::Vector3d d = (point(plus[static_cast<std::size_t>(j)], clearance[k]) - point(minus[static_cast<std::size_t>(j)], clearance[k])) / (2.0 * h);
+            g[6 + j] = dc * (s.rotation * d);
+          }
         }
       }
     }

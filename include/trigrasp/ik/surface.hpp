@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include <array>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -25,6 +26,8 @@ namespace trigrasp {
 
 class SurfaceModel {
  public:
+  static constexpr std::size_t kMaxNeighbours = 32;
+
   /// points and normals (outward, unit) pairwise; bandwidth (m): the weights' length scale;
   /// neighbours: how many samples each query averages.
   SurfaceModel(std::vector<Eigen::Vector3d> points, std::vector<Eigen::Vector3d> normals, double bandwidth = 0.01,
@@ -38,7 +41,8 @@ class SurfaceModel {
       if (!normals[i].allFinite() || std::abs(normals[i].norm() - 1.0) > 1e-6) detail::throw_invalid(w, "normal", i, "must be a finite unit vector");
     }
     detail::require_positive(w, "bandwidth", bandwidth);
-    if (neighbours < 1) detail::throw_invalid(w, "neighbours", neighbours, "must be at least 1");
+    if (neighbours < 1 || neighbours > kMaxNeighbours)
+      detail::throw_invalid(w, "neighbours", neighbours, "must be between 1 and 32");
     data_->points = std::move(points);
     data_->normals = std::move(normals);
     data_->tree = std::make_unique<KdTree<std::vector<Eigen::Vector3d>>>(data_->points);
@@ -48,13 +52,17 @@ class SurfaceModel {
 
   /// Signed distance (m, > 0 outside) of x and, when `gradient` is given, its gradient.
   double signed_distance(const Eigen::Vector3d& x, Eigen::Vector3d* gradient = nullptr) const {
-    const auto near = data_->tree->knn(x, neighbours_);
+    // The hand IK asks this for every clearance point at every evaluation: no allocation.
+    std::array<std::size_t, kMaxNeighbours> near{};
+    std::array<double, kMaxNeighbours> near_d2{};
+    const std::size_t found = data_->tree->knn_into(x, neighbours_, near.data(), near_d2.data());
     const double inv_h2 = 1.0 / (bandwidth_ * bandwidth_);
     // Weights relative to the nearest sample's, so that far queries do not underflow.
-    const double d0 = (x - data_->points[near.front()]).squaredNorm();
+    const double d0 = (x - data_->points[near[0]]).squaredNorm();
     double wsum = 0.0, num = 0.0;
     Eigen::Vector3d dw_sum = Eigen::Vector3d::Zero(), dnum = Eigen::Vector3d::Zero();
-    for (const auto i : near) {
+    for (std::size_t k = 0; k < found; ++k) {
+      const std::size_t i = near[k];
       const Eigen::Vector3d e = x - data_->points[i];
       const double w = std::exp(-(e.squaredNorm() - d0) * inv_h2);
       const double plane = e.dot(data_->normals[i]);
