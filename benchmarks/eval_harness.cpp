@@ -7,13 +7,16 @@
 //
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
+//                                    [--require-clear]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
 // --reserve set the planner's triplets_per_shape (1), area_fraction (0.5) and
 // reserve_triplets_per_shape (0: the next best triplets, solved when no grasp is clear and
 // usable); --mid-range-ik-starts starts the hand IK's first pass from mid-range joints (the
-// previous default) instead of sampled configurations.
+// previous default) instead of sampled configurations; --require-clear: the planner refuses the
+// grasps it counts as going into the object (PlanOptions::require_clear), so they count as
+// planner failures rather than penetrations.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -38,6 +41,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--objects") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
     else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
+    else if (!std::strcmp(argv[i], "--require-clear")) options.plan.require_clear = true;
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));

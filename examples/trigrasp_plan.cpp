@@ -43,6 +43,8 @@ void print_help() {
       "  --reserve R         keep R more triplets per shape, solved only when no grasp is clear of the\n"
       "                      object and reachable (default 0)\n"
       "                      (slower; grasps that stay clear of the unseen side more often)\n"
+      "  --require-clear     return no grasp rather than one that goes more than 2 mm into the object\n"
+      "                      as the planner completed it (the reason gives the shallowest)\n"
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
       "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
@@ -99,6 +101,8 @@ int main(int argc, char** argv) {
       options.area_fraction = number(i, argc, argv, "--area-fraction");
     } else if (a == "--clearance") {
       options.hand_ik.phalanx_clearance = true;
+    } else if (a == "--require-clear") {
+      options.require_clear = true;
     } else if (a == "--reserve") {
       const double r = number(i, argc, argv, "--reserve");
       if (!(r >= 0.0 && r <= 100.0 && r == std::floor(r))) usage_error("--reserve is a whole number from 0 to 100");

@@ -249,6 +249,47 @@ TEST_CASE("plan: no grasp is a result with a stage and a reason") {
   }
 }
 
+TEST_CASE("plan: require_clear refuses the grasps that go into the object, and says how deep the shallowest went") {
+  const Scene sphere = sphere_at(kObject);
+  const auto view = view_of(sphere.shape);
+  PlanOptions o = options_for(sphere);
+  o.triplets_per_shape = 2;
+  o.time_budget = 30.0;  // generous: sanitizer builds are slow, and the verdicts must not hang on time
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
+  SUBCASE("the sphere's best grasp is clear: require_clear changes nothing") {
+    const PlanResult free = plan(view.points, o);
+    o.require_clear = true;
+    const PlanResult strict = plan(view.points, o);
+    REQUIRE(free.found());
+    REQUIRE(strict.found());
+    CHECK(free.best().clear);
+    CHECK(free.best().intrusion <= o.max_intrusion);
+    CHECK(same_grasp(free.best(), strict.best()));
+  }
+  SUBCASE("nothing counts as clear (max_intrusion -1 m): no grasp, with the shallowest in the reason") {
+    o.max_intrusion = -1.0;
+    const PlanResult free = plan(view.points, o);
+    o.require_clear = true;
+    const PlanResult strict = plan(view.points, o);
+    REQUIRE(free.found());  // without require_clear the shallowest intruding grasp is returned
+    CHECK_FALSE(free.best().clear);
+    CHECK_FALSE(strict.found());
+    CHECK(strict.failed_stage == PlanStage::HandIk);
+    CHECK(strict.reason.find("no grasp stays clear") != std::string::npos);
+    MESSAGE(strict.reason);
+    // The refused grasps are kept for diagnosis, the shallowest reachable first: brute force.
+    double shallowest = std::numeric_limits<double>::infinity();
+    for (const auto& g : strict.grasps) {
+      CHECK_FALSE(g.usable());
+      if (g.hand_ik_success && g.reachable) shallowest = std::min(shallowest, g.intrusion);
+    }
+    REQUIRE(!strict.grasps.empty());
+    CHECK(strict.grasps.front().intrusion == shallowest);
+    CHECK(same_grasp(free.best(), strict.grasps.front()));
+  }
+}
+
 TEST_CASE("plan: degenerate clouds are a clear empty result, never a crash or a hang") {
   const PlanOptions o;
   auto check_empty = [&](const std::vector<Eigen::Vector3d>& cloud, PlanStage stage, const char* words) {

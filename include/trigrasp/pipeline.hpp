@@ -121,6 +121,11 @@ struct PlanOptions {
   /// metres: grasps whose palm or phalanges go deeper into the object's ellipsoid (the single
   /// view completed by symmetry) rank after the grasps that stay clear.
   double max_intrusion = 0.002;
+  /// Refuse grasps that go deeper than max_intrusion: they are then not usable, and when no
+  /// grasp is clear the result is no grasp, with the shallowest intrusion in the reason. Off by
+  /// default: the shallowest intruding grasp is returned (ranked after any clear one, and marked
+  /// by Grasp::clear), for callers that judge it themselves.
+  bool require_clear = false;
   /// With HandIkOptions::phalanx_clearance: keep the phalanges clear of the completed surface
   /// (the sampled contacts and their reflection through the object's centre) rather than of the
   /// ellipsoid, and measure the intrusion for the ranking from it too.
@@ -208,8 +213,10 @@ struct Grasp {
   /// completed single view: its ellipsoid, or with phalanx clearance (and clearance_surface) its
   /// surface (<= 0: clear).
   double intrusion = 0.0;
+  bool clear = true;            ///< intrusion <= PlanOptions::max_intrusion
+  bool clear_required = false;  ///< PlanOptions::require_clear: then only a clear grasp is usable
 
-  bool usable() const { return hand_ik_success && reachable; }
+  bool usable() const { return hand_ik_success && reachable && (clear || !clear_required); }
 };
 
 enum class PlanStage : std::uint8_t { None, Sampling, Normals, Search, HandIk, ArmIk };
@@ -602,6 +609,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.arm_name = "none";
     }
     if (g.hand_ik_success) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
+    g.clear = g.intrusion <= options.max_intrusion;
+    g.clear_required = options.require_clear;
     solved[task] = std::move(g);
   };
   // Tasks [first, last): tasks differ in length (an unreachable palm pose costs extra rounds),
@@ -617,8 +626,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       }(std::index_sequence_for<Manipulators...>{});
     });
   };
-  const double max_intrusion = options.max_intrusion;
-  auto clear = [max_intrusion](const Grasp& g) { return g.intrusion <= max_intrusion; };
+  auto clear = [](const Grasp& g) { return g.clear; };
   const std::size_t first_round = first_candidates * kManipulators;
   run_tasks(0, first_round);
   std::size_t tasks = first_round;
@@ -666,6 +674,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     const bool any_hand = std::any_of(result.grasps.begin(), result.grasps.end(), [](const Grasp& g) { return g.hand_ik_success; });
     if (result.grasps.empty()) return finish(PlanStage::HandIk, "the time budget ran out before any hand IK finished");
     if (!any_hand) return finish(PlanStage::HandIk, "hand IK failed for every candidate: " + result.grasps.front().hand_ik_reason);
+    const auto intruding = std::find_if(result.grasps.begin(), result.grasps.end(),
+                                        [](const Grasp& g) { return g.hand_ik_success && g.reachable && !g.clear; });
+    if (intruding != result.grasps.end()) {  // require_clear refused them: the shallowest ranks first
+      return finish(PlanStage::HandIk, "no grasp stays clear of the object (require_clear): the shallowest goes " +
+                                           std::to_string(intruding->intrusion * 1e3) + " mm into it (max_intrusion " +
+                                           std::to_string(options.max_intrusion * 1e3) + " mm; " + intruding->manipulator_label + ")");
+    }
     std::string why = "unreachable: the arm reaches none of the palm poses the hand IK found";
     for (const auto& g : result.grasps) {
       if (g.hand_ik_success) {

@@ -20,7 +20,9 @@
 //     "hand_ik_success": bool, "hand_ik_reason": string,
 //     "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
 //     "arm_orientation_error": num, "manipulability": num, "arm_reason": string,
-//     "intrusion": num (metres into the object's completed ellipsoid; <= 0 clear) } ]
+//     "intrusion": num (metres into the object as the planner completed it: its ellipsoid, or
+//                  with phalanx clearance its surface; <= 0 clear),
+//     "clear": bool (intrusion within PlanOptions::max_intrusion) } ]
 // }
 #pragma once
 
@@ -106,7 +108,7 @@ inline std::string to_json(const PlanResult& r) {
       << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"reachable\": " << (g.reachable ? "true" : "false")
       << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
       << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason)
-      << ", \"intrusion\": " << json_number(g.intrusion) << "}";
+      << ", \"intrusion\": " << json_number(g.intrusion) << ", \"clear\": " << (g.clear ? "true" : "false") << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();
