@@ -173,33 +173,21 @@ struct DhFinger {
 
   /// The frames' origins (for capsules): base, after each link, and the pad centre.
   std::vector<Eigen::Vector3d> joint_origins(const Eigen::Matrix<double, N, 1>& q) const {
-    const auto theta = angles(q);
     std::vector<Eigen::Vector3d> out;
-    Eigen::Isometry3d t = base;
-    out.push_back(t.translation());
-    for (int k = 0; k < link_count; ++k) {
-      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
-      out.push_back(t.translation());
-    }
-    out.push_back(t * pad_in_last);
+    walk(q, nullptr, nullptr, &out);
     return out;
   }
 
   /// The Jacobians of joint_origins(q) in q, in the same order: origin k moves with the joints
-  /// before it, d o / d theta_j = z_j x (o - o_j), chained through the coupling.
-  std::vector<Eigen::Matrix<double, 3, N>> joint_origin_jacobians(const Eigen::Matrix<double, N, 1>& q) const {
-    const auto theta = angles(q);
+  /// before it, d o / d theta_j = z_j x (o - o_j), chained through the coupling. `origins`, when
+  /// given, receives joint_origins(q) from the same pass.
+  std::vector<Eigen::Matrix<double, 3, N>> joint_origin_jacobians(const Eigen::Matrix<double, N, 1>& q,
+                                                                  std::vector<Eigen::Vector3d>* origins = nullptr) const {
     std::array<Eigen::Vector3d, kMaxLinks> axis, origin;
-    std::vector<Eigen::Vector3d> points;
-    Eigen::Isometry3d t = base;
-    points.push_back(t.translation());
-    for (int k = 0; k < link_count; ++k) {
-      axis[static_cast<std::size_t>(k)] = t.linear().col(2);
-      origin[static_cast<std::size_t>(k)] = t.translation();
-      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
-      points.push_back(t.translation());
-    }
-    points.push_back(t * pad_in_last);
+    std::vector<Eigen::Vector3d> local;
+    std::vector<Eigen::Vector3d>& points = origins ? *origins : local;
+    points.clear();
+    walk(q, &axis, &origin, &points);
     std::vector<Eigen::Matrix<double, 3, N>> out;
     out.reserve(points.size());
     for (std::size_t i = 0; i < points.size(); ++i) {
@@ -216,14 +204,8 @@ struct DhFinger {
   /// Pad centre and pushing direction with their Jacobians: joint k turns about the z axis of
   /// frame k-1, so dp/dtheta_k = z x (p - o) and dz/dtheta_k = z x push; then chain through the coupling.
   FingertipState<N> state(const Eigen::Matrix<double, N, 1>& q) const {
-    const auto theta = angles(q);
     std::array<Eigen::Vector3d, kMaxLinks> axis, origin;
-    Eigen::Isometry3d t = base;
-    for (int k = 0; k < link_count; ++k) {
-      axis[static_cast<std::size_t>(k)] = t.linear().col(2);
-      origin[static_cast<std::size_t>(k)] = t.translation();
-      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
-    }
+    const Eigen::Isometry3d t = walk(q, &axis, &origin, nullptr);
     FingertipState<N> s;
     s.position = t * pad_in_last;
     s.push = (t.linear() * push_in_last).normalized();
@@ -236,6 +218,25 @@ struct DhFinger {
     s.d_position = dp * coupling;
     s.d_push = dz * coupling;
     return s;
+  }
+
+ private:
+  /// The forward kinematics the three above share: returns the last link's frame, and fills
+  /// what is asked for: each link's joint axis and origin (frame k-1's z and origin), and the
+  /// frames' origins followed by the pad centre.
+  Eigen::Isometry3d walk(const Eigen::Matrix<double, N, 1>& q, std::array<Eigen::Vector3d, kMaxLinks>* axis,
+                         std::array<Eigen::Vector3d, kMaxLinks>* origin, std::vector<Eigen::Vector3d>* points) const {
+    const auto theta = angles(q);
+    Eigen::Isometry3d t = base;
+    if (points) points->push_back(t.translation());
+    for (int k = 0; k < link_count; ++k) {
+      if (axis) (*axis)[static_cast<std::size_t>(k)] = t.linear().col(2);
+      if (origin) (*origin)[static_cast<std::size_t>(k)] = t.translation();
+      t = t * dh_transform(links[static_cast<std::size_t>(k)], theta[k]);
+      if (points) points->push_back(t.translation());
+    }
+    if (points) points->push_back(t * pad_in_last);
+    return t;
   }
 };
 
@@ -253,8 +254,8 @@ void append_finger_capsules(const DhFinger<N>& finger, const Eigen::Matrix<doubl
 template <int N>
 void append_finger_capsule_jacobians(const DhFinger<N>& finger, const Eigen::Matrix<double, N, 1>& q,
                                      std::vector<CapsuleJacobian<N>>& out) {
-  const auto o = finger.joint_origins(q);
-  const auto j = finger.joint_origin_jacobians(q);
+  std::vector<Eigen::Vector3d> o;
+  const auto j = finger.joint_origin_jacobians(q, &o);
   for (std::size_t k = 1; k < o.size(); ++k) {
     if ((o[k] - o[k - 1]).norm() > 1e-4) out.push_back(CapsuleJacobian<N>{j[k - 1], j[k]});
   }

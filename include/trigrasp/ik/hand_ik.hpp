@@ -361,13 +361,16 @@ struct HandIkProblem {
     std::vector<CapsuleJacobian<H::kActuatedJoints>> jacobians;
     if (grad) {
       std::fill(grad, grad + m * static_cast<std::size_t>(nv), 0.0);
-      if constexpr (analytic) jacobians = hand->capsule_jacobians(s.q);
-      for (int j = 0; j < joints && !analytic; ++j) {
-        Joints qp = s.q, qm = s.q;
-        qp[j] += h;
-        qm[j] -= h;
-        plus.push_back(hand->capsules(qp));
-        minus.push_back(hand->capsules(qm));
+      if constexpr (analytic) {
+        jacobians = hand->capsule_jacobians(s.q);
+      } else {
+        for (int j = 0; j < joints; ++j) {
+          Joints qp = s.q, qm = s.q;
+          qp[j] += h;
+          qm[j] -= h;
+          plus.push_back(hand->capsules(qp));
+          minus.push_back(hand->capsules(qm));
+        }
       }
     }
     for (std::size_t k = 0; k < m; ++k) {
