@@ -45,6 +45,21 @@ endfunction()
 
 trigrasp_plain_benchmark(trigrasp_bench_search_paper bench_search_paper.cpp ON trigrasp::io)              # paper sec. V-A
 trigrasp_plain_benchmark(trigrasp_bench_hand_ik bench_hand_ik.cpp ON trigrasp::io trigrasp::ik)           # paper Table II
+# Optional: with IPOPT (Debian: coinor-libipopt-dev; never required) the hand IK benchmark also
+# solves every triplet with IpoptSolver (trigrasp/ik/ipopt_solver.hpp) and reports the ratio.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(TRIGRASP_IPOPT QUIET IMPORTED_TARGET ipopt)
+endif()
+if(TARGET trigrasp_bench_hand_ik)
+  if(TRIGRASP_IPOPT_FOUND)
+    target_include_directories(trigrasp_bench_hand_ik SYSTEM PRIVATE ${TRIGRASP_IPOPT_INCLUDE_DIRS})
+    target_link_libraries(trigrasp_bench_hand_ik PRIVATE PkgConfig::TRIGRASP_IPOPT)
+    target_compile_definitions(trigrasp_bench_hand_ik PRIVATE TRIGRASP_HAVE_IPOPT=1)
+  else()
+    message(STATUS "IPOPT not found (coinor-libipopt-dev): trigrasp_bench_hand_ik runs without its IPOPT comparison")
+  endif()
+endif()
 trigrasp_plain_benchmark(trigrasp_bench_pipeline bench_pipeline.cpp ON trigrasp::io trigrasp::ik)         # the whole planner
 trigrasp_plain_benchmark(trigrasp_bench_budget bench_budget.cpp OFF trigrasp::ik)                         # the budget under load
 trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik)                     # judged on complete meshes

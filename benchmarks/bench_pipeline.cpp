@@ -3,14 +3,15 @@
 // median over `--repeat` runs per cloud), whether a grasp was found, and why not.
 //
 //   ./build/benchmarks/trigrasp_bench_pipeline [data_dir] [--repeat n] [--threads n] [--stagnation n]
-//       [--area-fraction f] [--mid-range-ik-starts] [--clearance | --no-clearance] [--reserve r]
+//       [--area-fraction f] [--mid-range-ik-starts] [--start-samples n] [--clearance | --no-clearance] [--reserve r]
 //
 // --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
 // the search's time against the cost it reaches ("best cost": the lowest search cost over the
 // shapes, median over the repeats; lower is better). --area-fraction sets PlanOptions::area_fraction
 // (1: the paper's d(T); with --stagnation 400 these are the previous release's search settings).
 // --mid-range-ik-starts: the hand IK's first pass starts from mid-range joints, not from the
-// sampled configurations (HandIkOptions::start_samples 0, the previous default).
+// sampled configurations (HandIkOptions::start_samples 0, the previous default); --start-samples
+// sets how many configurations the hand IK samples for its starts.
 //
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
@@ -39,6 +40,7 @@ int main(int argc, char** argv) {
   bool mid_range_starts = false;
   int clearance = -1;  // -1: the planner's default
   int reserve = -1;    // -1: the planner's default
+  int start_samples = -1;  // -1: the hand IK's default
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) threads = static_cast<unsigned>(std::atoi(argv[++i]));
@@ -48,6 +50,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--clearance")) clearance = 1;
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) reserve = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-clearance")) clearance = 0;
+    else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) start_samples = std::atoi(argv[++i]);
     else data_dir = argv[i];
   }
   std::vector<std::filesystem::path> files = bench::view_files(data_dir);
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
     o.area_fraction = area_fraction;
     if (clearance >= 0) o.hand_ik.phalanx_clearance = clearance == 1;
     if (reserve >= 0) o.reserve_triplets_per_shape = static_cast<std::size_t>(reserve);
+    if (start_samples >= 0) o.hand_ik.start_samples = start_samples;
     if (mid_range_starts) {  // the hand IK's previous first pass
       o.hand_ik.start_samples = 0;
       o.hand_ik.screening_starts = 1;

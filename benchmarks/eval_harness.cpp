@@ -7,14 +7,15 @@
 //
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
-//                                    [--require-clear]
+//                                    [--start-samples N] [--require-clear]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
 // --reserve set the planner's triplets_per_shape (1), area_fraction (0.5) and
 // reserve_triplets_per_shape (0: the next best triplets, solved when no grasp is clear and
 // usable); --mid-range-ik-starts starts the hand IK's first pass from mid-range joints (the
-// previous default) instead of sampled configurations; --require-clear: the planner refuses the
+// previous default) instead of sampled configurations, --start-samples sets how many are sampled
+// (HandIkOptions::start_samples); --require-clear: the planner refuses the
 // grasps it counts as going into the object (PlanOptions::require_clear), so they count as
 // planner failures rather than penetrations.
 //
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) options.plan.hand_ik.start_samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) {  // the hand IK's previous first pass
       options.plan.hand_ik.start_samples = 0;
       options.plan.hand_ik.screening_starts = 1;

@@ -78,6 +78,23 @@ if(TARGET trigrasp-plan)
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
 endif()
 
+# IPOPT as the hand IK's local solver (trigrasp/ik/ipopt_solver.hpp), only where IPOPT is
+# installed (Debian: coinor-libipopt-dev); trigrasp never requires it.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(TRIGRASP_IPOPT QUIET IMPORTED_TARGET ipopt)
+endif()
+if(TRIGRASP_IPOPT_FOUND)
+  add_executable(trigrasp_ipopt_tests test_main.cpp test_ipopt.cpp)
+  target_include_directories(trigrasp_ipopt_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(trigrasp_ipopt_tests SYSTEM PRIVATE ${TRIGRASP_IPOPT_INCLUDE_DIRS})
+  target_link_libraries(trigrasp_ipopt_tests PRIVATE trigrasp::trigrasp trigrasp::ik PkgConfig::TRIGRASP_IPOPT doctest::doctest
+    trigrasp_project_options)
+  doctest_discover_tests(trigrasp_ipopt_tests TEST_PREFIX "ipopt: ")
+else()
+  message(STATUS "IPOPT not found (coinor-libipopt-dev): the IpoptSolver test is not built")
+endif()
+
 # The planner built with -march=native, as users tuning for their machine build it: with AVX the
 # Eigen members of solutions and grasps are over-aligned (see trigrasp/detail/sort.hpp).
 include(CheckCXXCompilerFlag)

@@ -5,11 +5,16 @@
 #include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/ik/hand_ik.hpp>
 
+#include "support/hand_triplets.hpp"
+
 #include <doctest/doctest.h>
 
 #include <numbers>
 
 using namespace trigrasp;
+using trigrasp::test::random_joints;
+using trigrasp::test::random_rotation;
+using trigrasp::test::triplet_from_fk;
 
 // The iCub 2.5 URDF's hand (fitted): its Jacobians and round trips too.
 using IcubRightHandV2_5 = IcubHand<Side::Right, IcubHandVersion::V2_5>;
@@ -22,46 +27,6 @@ static_assert(HandModel<NumericCapsulesHand> && !HasCapsuleJacobians<NumericCaps
 #define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, IcubRightHandV2_5, BarrettHand
 
 namespace {
-
-template <class H>
-typename HandIk<H>::Joints random_joints(const H& hand, Rng& rng, double margin = 0.0) {
-  const auto lo = hand.lower_limits(), hi = hand.upper_limits();
-  typename HandIk<H>::Joints q(lo.size());
-  for (int j = 0; j < static_cast<int>(lo.size()); ++j) q[j] = lo[j] + (margin + (1 - 2 * margin) * rng.uniform()) * (hi[j] - lo[j]);
-  return q;
-}
-
-Eigen::Matrix3d random_rotation(Rng& rng) {
-  return Eigen::Quaterniond(rng.normal(), rng.normal(), rng.normal(), rng.normal()).normalized().toRotationMatrix();
-}
-
-// A triplet that the hand takes by construction: pads of a random configuration at a random palm
-// pose, each normal against its pad's pushing direction, each contact one fingertip radius below
-// its pad. The object: a small sphere at the contacts' centroid (the palm must stay outside it).
-template <class H>
-struct MadeTriplet {
-  Triplet contacts;
-  Ellipsoid object;
-  bool palm_outside = true;
-};
-template <class H>
-MadeTriplet<H> triplet_from_fk(const H& hand, Rng& rng) {
-  const auto q = random_joints(hand, rng, 0.05);
-  Eigen::Isometry3d palm = Eigen::Isometry3d::Identity();
-  palm.linear() = random_rotation(rng);
-  palm.translation() = Eigen::Vector3d(-0.3, 0.1, 0.05);
-  const auto tips = hand.fingertips(q);
-  MadeTriplet<H> m;
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  for (std::size_t f = 0; f < 3; ++f) {
-    m.contacts[f].normal = -(palm.linear() * tips[f].push);
-    m.contacts[f].position = palm * tips[f].position - hand.fingertip_radius() * m.contacts[f].normal;
-    centroid += m.contacts[f].position / 3.0;
-  }
-  m.object = Ellipsoid::sphere(centroid, 0.01);
-  m.palm_outside = detail::inflated(m.object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) > 1.0;
-  return m;
-}
 
 // A sphere sampled on a Fibonacci lattice, normals outward.
 SurfaceModel sampled_sphere(const Eigen::Vector3d& centre, double radius, int n) {
@@ -241,6 +206,28 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
     p.constraints(c.data(), x.data(), gc.data());
     p.pad_equalities(e.data(), x.data(), ge.data());
     p.phalanges_outside(k0.data(), x.data(), gk.data());
+    // The one-vector layout a solver like IPOPT takes: the same values and gradient rows as the
+    // pieces (checked against differences below), in the documented order.
+    for (const bool pads_as_equalities : {true, false}) {
+      const int rows = p.equality_count(pads_as_equalities) + p.inequality_count(pads_as_equalities);
+      std::vector<double> all(static_cast<std::size_t>(rows)), all_grad(static_cast<std::size_t>(rows * n));
+      p.all_constraints(all.data(), x.data(), all_grad.data(), pads_as_equalities);
+      std::vector<double> expected, expected_grad;
+      auto append = [&](const double* v, const double* gr, std::size_t count) {
+        expected.insert(expected.end(), v, v + count);
+        expected_grad.insert(expected_grad.end(), gr, gr + count * x.size());
+      };
+      if (pads_as_equalities) {
+        append(e.data(), ge.data(), 9);
+        append(&c[3], &gc[3 * x.size()], 1);
+      } else {
+        append(c.data(), gc.data(), 4);
+      }
+      append(k0.data(), gk.data(), m);
+      REQUIRE(expected.size() == all.size());
+      for (std::size_t i = 0; i < all.size(); ++i) CHECK(all[i] == doctest::Approx(expected[i]).epsilon(1e-12));
+      for (std::size_t i = 0; i < all_grad.size(); ++i) CHECK(all_grad[i] == doctest::Approx(expected_grad[i]).epsilon(1e-12));
+    }
     const double h = 1e-6;
     for (int k = 0; k < n; ++k) {
       auto xp = x, xm = x;
@@ -311,6 +298,41 @@ TEST_CASE_TEMPLATE("hand IK round trip: contacts made by forward kinematics are 
   }
   MESSAGE(hand.name() << ": solved " << solved << " of " << tried << ", worst pad error " << worst_error * 1e3 << " mm");
   CHECK(solved >= 95);
+}
+
+// A LocalSolver policy that counts its calls and hands them to SLSQP.
+struct CountingSolver {
+  std::shared_ptr<int> calls = std::make_shared<int>(0);
+  template <class Problem>
+  LocalSolveOutcome operator()(Problem& problem, std::vector<double>& x, const std::vector<double>& lower, const std::vector<double>& upper,
+                               const LocalSolveLimits& limits) const {
+    ++*calls;
+    CHECK(x.size() == lower.size());
+    CHECK(limits.max_evaluations > 0);
+    return SlsqpSolver{}(problem, x, lower, upper, limits);
+  }
+};
+
+TEST_CASE("hand IK: the local solver is a policy: every start goes through it, and SLSQP through it gives the default answer") {
+  const IcubRightHand hand;
+  Rng rng(77);
+  const HandIk<IcubRightHand> plain(hand);
+  CountingSolver counting;
+  const HandIk<IcubRightHand, CountingSolver> wrapped(hand, HandIkOptions{}, counting);
+  int compared = 0;
+  while (compared < 10) {
+    const auto made = triplet_from_fk(hand, rng);
+    if (!made.palm_outside) continue;
+    ++compared;
+    const int before = *counting.calls;
+    const auto a = plain.solve(made.contacts, made.object, 10.0);
+    const auto b = wrapped.solve(made.contacts, made.object, 10.0);
+    CHECK(*counting.calls - before >= b.starts_run);  // screening and finishing: one call or two per start
+    CHECK(a.success() == b.success());
+    CHECK(a.cost == doctest::Approx(b.cost).epsilon(1e-12));
+    CHECK(a.contact_of_finger == b.contact_of_finger);
+    CHECK((a.joints - b.joints).norm() < 1e-12);
+  }
 }
 
 TEST_CASE("hand IK: a triplet wider than the hand fails with a reason, never a false success") {

@@ -11,8 +11,8 @@
 //     palm surface stays outside the ellipsoid),
 //   - the joints respect their limits,
 // minimising sum_i (1 + z_i . n_i) in [0, 6]: each pad pushes along -n_i (0 is ideal).
-// Solved with NLopt's SLSQP from analytic gradients (checked against finite differences in the
-// tests), for every assignment of contacts to fingers and several starts (the first ones chosen
+// Solved with NLopt's SLSQP (the LocalSolver policy; ik/ipopt_solver.hpp offers IPOPT) from
+// analytic gradients (checked against finite differences in the tests), for every assignment of contacts to fingers and several starts (the first ones chosen
 // from a table of sampled hand configurations whose pads fit the targets); the best success wins
 // by a fixed order (lowest cost, then assignment and start order), so the answer does not depend
 // on timing. The palm pose is x = [p, w, q]: position p, orientation R = R0 Exp(w) about a start
@@ -156,7 +156,7 @@ struct HandIkSolution {
   std::array<double, 3> force_normal_angle{};  ///< per finger, radians between z_i and n_i (pi is ideal)
   double cost = std::numeric_limits<double>::infinity();  ///< sum_i (1 + z_i . n_i)
   double palm_level = 0.0;                   ///< the palm centre's ellipsoid level (> 1 outside)
-  int solver_status = 0;                     ///< the NLopt result of the winning start
+  int solver_status = 0;                     ///< the local solver's status at the winning start (SlsqpSolver: an nlopt_result)
   int evaluations = 0;                       ///< objective evaluations over all starts
   int starts_run = 0;
   double seconds = 0.0;
@@ -405,6 +405,27 @@ struct HandIkProblem {
       }
     }
   }
+  /// For a solver that takes every constraint in one vector (IpoptSolver): the equalities
+  /// first (the 9 pads, when `pads_as_equalities`), then the inequalities, each <= 0 (the palm,
+  /// or the 3 pad distances and the palm; then the clearance points). Gradients row-major.
+  int equality_count(bool pads_as_equalities) const { return pads_as_equalities ? 9 : 0; }
+  int inequality_count(bool pads_as_equalities) const {
+    return (pads_as_equalities ? 1 : kConstraints) + static_cast<int>(clearance.size());
+  }
+  void all_constraints(double* result, const double* x, double* grad, bool pads_as_equalities) const {
+    const auto nv = static_cast<std::size_t>(variables());
+    std::size_t row = 0;
+    if (pads_as_equalities) {
+      pad_equalities(result, x, grad);
+      palm_outside(result + 9, x, grad ? grad + 9 * nv : nullptr);
+      row = 10;
+    } else {
+      constraints(result, x, grad);
+      row = kConstraints;
+    }
+    if (!clearance.empty()) phalanges_outside(result + row, x, grad ? grad + row * nv : nullptr);
+  }
+
   static void nlopt_phalanges_outside(unsigned, double* result, unsigned, const double* x, double* grad, void* self) {
     static_cast<const HandIkProblem*>(self)->phalanges_outside(result, x, grad);
   }
@@ -485,14 +506,66 @@ inline void check_contact_input(const Triplet& contacts) {
 
 }  // namespace detail
 
-template <class H>
+/// What HandIk asks of a local solver for one start: stop after `max_evaluations` objective
+/// evaluations (screening gives a few, finishing many) or `seconds`, or on the tolerances.
+struct LocalSolveLimits {
+  int max_evaluations = 400;
+  double seconds = 0.05;
+  double xtol_rel = 1e-7;
+  double ftol_abs = 1e-9;
+  bool pads_as_equalities = true;  ///< the 9 pad equalities, or the 3 distance inequalities
+};
+/// How a local solve ended: the solver's own status code, and whether it stopped at a limit
+/// (a start that converged or failed is final; one cut short by screening may be finished).
+struct LocalSolveOutcome {
+  int status = 0;
+  bool hit_limit = false;
+};
+
+/// The default local solver: NLopt's SLSQP (gradient-based sequential quadratic programming),
+/// the pads as 9 equalities (or 3 distance inequalities), the palm and the clearance points as
+/// inequalities. A LocalSolver is any type with this call operator (see ik/ipopt_solver.hpp).
+struct SlsqpSolver {
+  template <class Problem>
+  LocalSolveOutcome operator()(Problem& problem, std::vector<double>& x, const std::vector<double>& lower, const std::vector<double>& upper,
+                               const LocalSolveLimits& limits) const {
+    detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(x.size()));
+    nlopt_set_lower_bounds(opt.get(), lower.data());
+    nlopt_set_upper_bounds(opt.get(), upper.data());
+    nlopt_set_min_objective(opt.get(), &Problem::nlopt_objective, &problem);
+    if (limits.pads_as_equalities) {
+      const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
+      nlopt_add_equality_mconstraint(opt.get(), 9, &Problem::nlopt_pad_equalities, &problem, tol.data());
+      nlopt_add_inequality_constraint(opt.get(), &Problem::nlopt_palm_outside, &problem, 1e-6);
+    } else {
+      const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
+      nlopt_add_inequality_mconstraint(opt.get(), 4, &Problem::nlopt_constraints, &problem, tol.data());
+    }
+    const std::vector<double> clearance_tol(problem.clearance.size(), 1e-6);
+    if (!problem.clearance.empty()) {
+      nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(clearance_tol.size()), &Problem::nlopt_phalanges_outside, &problem,
+                                       clearance_tol.data());
+    }
+    nlopt_set_xtol_rel(opt.get(), limits.xtol_rel);
+    nlopt_set_ftol_abs(opt.get(), limits.ftol_abs);
+    nlopt_set_maxeval(opt.get(), limits.max_evaluations);
+    nlopt_set_maxtime(opt.get(), std::max(1e-4, limits.seconds));
+    double f = 0.0;
+    const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
+    return {static_cast<int>(r), r == NLOPT_MAXEVAL_REACHED || r == NLOPT_MAXTIME_REACHED};
+  }
+};
+
+/// Hand IK for hand model H; LocalSolver solves one start (SlsqpSolver by default).
+template <class H, class LocalSolver = SlsqpSolver>
 class HandIk {
  public:
   static constexpr int N = H::kActuatedJoints;
   using Solution = HandIkSolution<N>;
   using Joints = Eigen::Matrix<double, N, 1>;
 
-  explicit HandIk(H hand = H{}, HandIkOptions options = {}) : hand_(std::move(hand)), options_(options) {
+  explicit HandIk(H hand = H{}, HandIkOptions options = {}, LocalSolver solver = LocalSolver{})
+      : hand_(std::move(hand)), options_(options), solver_(std::move(solver)) {
     require_hand_model<H>();
     options_.validate();
     palm_centre_ = detail::palm_centre_of(hand_);
@@ -580,6 +653,7 @@ class HandIk {
       std::array<int, 3> assignment;
       std::vector<double> x, xl, xu;
       Solution judged;
+      bool final = false;  // screening ended it (converged or failed): not finished again
     };
     auto prepare = [&](const std::array<int, 3>& assignment, bool first_start, const Joints* sampled = nullptr) {
       Start st;
@@ -625,34 +699,17 @@ class HandIk {
       return st;
     };
     auto optimise = [&](Start& st, int max_evaluations) {
-      detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(st.x.size()));
-      nlopt_set_lower_bounds(opt.get(), st.xl.data());
-      nlopt_set_upper_bounds(opt.get(), st.xu.data());
-      nlopt_set_min_objective(opt.get(), &detail::HandIkProblem<H>::nlopt_objective, &st.problem);
-      if (options_.pads_as_equalities) {
-        const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
-        nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandIkProblem<H>::nlopt_pad_equalities, &st.problem, tol.data());
-        nlopt_add_inequality_constraint(opt.get(), &detail::HandIkProblem<H>::nlopt_palm_outside, &st.problem, 1e-6);
-      } else {
-        const std::array<double, 4> tol{1e-6, 1e-6, 1e-6, 1e-6};
-        nlopt_add_inequality_mconstraint(opt.get(), 4, &detail::HandIkProblem<H>::nlopt_constraints, &st.problem, tol.data());
-      }
-      std::vector<double> clearance_tol(st.problem.clearance.size(), 1e-6);
-      if (!st.problem.clearance.empty()) {
-        nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(clearance_tol.size()), &detail::HandIkProblem<H>::nlopt_phalanges_outside,
-                                         &st.problem, clearance_tol.data());
-      }
-      nlopt_set_xtol_rel(opt.get(), options_.xtol_rel);
-      nlopt_set_ftol_abs(opt.get(), options_.ftol_abs);
-      nlopt_set_maxeval(opt.get(), max_evaluations);
-      const double remaining = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
-      nlopt_set_maxtime(opt.get(), std::max(1e-4, remaining));
-      double f = 0.0;
+      LocalSolveLimits limits;
+      limits.max_evaluations = max_evaluations;
+      limits.seconds = std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count();
+      limits.xtol_rel = options_.xtol_rel;
+      limits.ftol_abs = options_.ftol_abs;
+      limits.pads_as_equalities = options_.pads_as_equalities;
       const int before = st.problem.evaluations;
-      const nlopt_result r = nlopt_optimize(opt.get(), st.x.data(), &f);
+      const LocalSolveOutcome r = solver_(st.problem, st.x, st.xl, st.xu, limits);
       evaluations += st.problem.evaluations - before;
       st.judged = judge(st.problem, st.x.data(), st.assignment);
-      st.judged.solver_status = static_cast<int>(r);
+      st.judged.solver_status = r.status;
       return r;
     };
 
@@ -675,17 +732,12 @@ class HandIk {
       std::vector<std::size_t> order(starts.size());
       std::iota(order.begin(), order.end(), std::size_t{0});
       if (screen) {
-        for (auto& st : starts) {
-          const nlopt_result r = optimise(st, options_.screening_evaluations);
-          if (r != NLOPT_MAXEVAL_REACHED && r != NLOPT_MAXTIME_REACHED) st.judged.solver_status = -1000 - static_cast<int>(r);  // converged: final
-        }
+        for (auto& st : starts) st.final = !optimise(st, options_.screening_evaluations).hit_limit;  // converged or failed: final
         std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return better(starts[a].judged, starts[b].judged); });
       }
       for (std::size_t k = 0; k < order.size(); ++k) {
         Start& st = starts[order[k]];
-        const bool finished = screen && st.judged.solver_status <= -1000;
-        if (finished) st.judged.solver_status = -(st.judged.solver_status + 1000);
-        if (!screen || (k < static_cast<std::size_t>(options_.screened_keep) && !finished)) {
+        if (!screen || (k < static_cast<std::size_t>(options_.screened_keep) && !st.final)) {
           if (std::chrono::steady_clock::now() < deadline) optimise(st, options_.max_evaluations);
         }
         if (st.judged.success()) successes.push_back(st.judged);
@@ -890,6 +942,7 @@ class HandIk {
 
   H hand_;
   HandIkOptions options_;
+  LocalSolver solver_;
   std::shared_ptr<const std::vector<SampledStart>> start_table_;  // shared by copies (without_phalanx_clearance)
   Eigen::Vector3d palm_centre_;
   double palm_radius_ = 0.0;
