@@ -13,6 +13,10 @@
 // sampled configurations (HandIkOptions::start_samples 0, the previous default); --start-samples
 // sets how many configurations the hand IK samples for its starts.
 //
+// The same plans also go through one Planner made before the first (the hands' sampled start
+// configurations made once, as a perception loop would), alternating with plan(), and the two
+// medians are compared.
+//
 // Paper: 4-5 s per plan. Target: under 50 ms median on 2 cores.
 #include "shared_data.hpp"
 #include "statistics.hpp"
@@ -24,6 +28,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 #include <limits>
 #include <string>
 #include <vector>
@@ -58,8 +63,11 @@ int main(int argc, char** argv) {
 
   std::printf("| cloud | points | contacts | sampling ms | normals ms | search ms | hand IK ms | arm IK ms | total ms | best cost | grasp |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
-  std::vector<double> totals, stage[5];
+  std::vector<double> totals, stage[5], planner_totals;
   int found = 0;
+  // The same plans through a Planner made once (the hands sampled at its construction, not in
+  // every plan), timed in the same run, alternating with plan().
+  std::optional<decltype(make_planner(icub_manipulators()))> planner;
   for (const auto& path : files) {
     const io::CloudFile cloud = io::read_pcd(path.string());
     PlanOptions o;
@@ -88,9 +96,11 @@ int main(int argc, char** argv) {
       o.cloud_to_root = camera;
       o.viewpoint = Eigen::Vector3d::Zero();
     }
-    std::vector<double> t[6], best_cost;
+    if (!planner) planner.emplace(make_planner(icub_manipulators(), o.hand_ik));
+    std::vector<double> t[6], best_cost, reused;
     PlanResult last;
     for (int r = 0; r < repeat; ++r) {
+      reused.push_back(planner->plan(cloud.points, o).seconds.total * 1e3);
       last = plan(cloud.points, o);
       t[0].push_back(last.seconds.sampling * 1e3);
       t[1].push_back(last.seconds.normals * 1e3);
@@ -106,6 +116,7 @@ int main(int argc, char** argv) {
     }
     found += last.found();
     totals.push_back(median(t[5]));
+    planner_totals.push_back(median(reused));
     for (int s = 0; s < 5; ++s) stage[s].push_back(median(t[s]));
     std::printf("| %s | %zu | %zu | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | %.4g | %s |\n", path.stem().c_str(), cloud.points.size(),
                 last.contacts, median(t[0]), median(t[1]), median(t[2]), median(t[3]), median(t[4]), median(t[5]), median(best_cost),
@@ -115,5 +126,8 @@ int main(int argc, char** argv) {
   std::printf("| **median** | | | %.2f | %.2f | %.2f | %.2f | %.2f | %.2f | | %d of %zu |\n", median(stage[0]), median(stage[1]), median(stage[2]),
               median(stage[3]), median(stage[4]), median(totals), found, files.size());
   std::printf("\n(hand and arm IK times are summed over the IK tasks, which run on the worker threads; total is wall clock)\n");
+  std::printf("\nThe same plans through one Planner made before the first (make_planner): median %.2f ms against plan()'s %.2f ms"
+              " in the same run (ratio %.2f).\n",
+              median(planner_totals), median(totals), median(totals) / median(planner_totals));
   return 0;
 }

@@ -271,31 +271,7 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
 TEST_CASE_TEMPLATE("hand IK round trip: contacts made by forward kinematics are solved, checked independently", H, TRIGRASP_TEST_HANDS) {
   const H hand;
   const HandIk<H> ik(hand);
-  Rng rng(2024);
-  int tried = 0, solved = 0;
-  double worst_error = 0.0;
-  while (tried < 100) {
-    const auto made = triplet_from_fk(hand, rng);
-    if (!made.palm_outside) continue;
-    ++tried;
-    const auto s = ik.solve(made.contacts, made.object);
-    if (!s.success()) continue;
-    ++solved;
-    // Independent check: forward kinematics of the returned joints at the returned palm pose.
-    const auto tips = hand.fingertips(s.joints);
-    for (std::size_t f = 0; f < 3; ++f) {
-      const auto& c = made.contacts[static_cast<std::size_t>(s.contact_of_finger[f])];
-      const Eigen::Vector3d pad = s.palm * tips[f].position;
-      const double error = (pad - (c.position + hand.fingertip_radius() * c.normal)).norm();
-      worst_error = std::max(worst_error, error);
-      CHECK(error < 1e-3);
-      CHECK((s.palm.linear() * tips[f].push).dot(c.normal) < 0.0);  // pushes into the surface
-    }
-    CHECK((s.joints.array() >= hand.lower_limits().array()).all());
-    CHECK((s.joints.array() <= hand.upper_limits().array()).all());
-    CHECK(made.object.level(s.palm * detail::palm_centre_of(hand)) >= 1.0 - 1e-3);
-    CHECK(std::abs(s.palm.linear().determinant() - 1.0) < 1e-9);
-  }
+  const auto [tried, solved, worst_error] = trigrasp::test::round_trip(ik, hand, 100, 2024);
   MESSAGE(hand.name() << ": solved " << solved << " of " << tried << ", worst pad error " << worst_error * 1e3 << " mm");
   CHECK(solved >= 95);
 }

@@ -169,6 +169,46 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
   }
 }
 
+TEST_CASE("planner: made once, it gives what plan gives, cloud after cloud, on two threads at once, and with other start samples") {
+  const auto planner = make_planner(icub_manipulators());
+  std::vector<sensor::View> views;
+  std::vector<PlanOptions> options;
+  std::vector<PlanResult> expected;
+  for (const auto& scene : scenes()) {
+    views.push_back(view_of(scene.shape));
+    PlanOptions o = options_for(scene);
+    o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
+    o.hand_ik.time_budget = 30.0;
+    o.arm_ik.time_budget = 30.0;
+    options.push_back(o);
+    expected.push_back(plan(views.back().points, o));  // a Planner made for the call
+  }
+  auto agree = [](const PlanResult& a, const PlanResult& b) {
+    REQUIRE(a.found() == b.found());
+    CHECK(a.reason == b.reason);
+    REQUIRE(a.grasps.size() == b.grasps.size());
+    for (std::size_t k = 0; k < a.grasps.size(); ++k) CHECK(same_grasp(a.grasps[k], b.grasps[k]));
+  };
+  for (std::size_t k = 0; k < views.size(); ++k) agree(planner.plan(views[k].points, options[k]), expected[k]);
+  // Two threads on one planner, each going through every cloud.
+  std::vector<std::vector<PlanResult>> per_thread(2, std::vector<PlanResult>(views.size()));
+  std::vector<std::thread> pool;
+  for (auto& results : per_thread) {
+    pool.emplace_back([&] {
+      for (std::size_t k = 0; k < views.size(); ++k) results[k] = planner.plan(views[k].points, options[k]);
+    });
+  }
+  for (auto& t : pool) t.join();
+  for (const auto& results : per_thread) {
+    for (std::size_t k = 0; k < views.size(); ++k) agree(results[k], expected[k]);
+  }
+  // Options that ask for another number of sampled hand configurations: sampled again, as a
+  // fresh plan would.
+  PlanOptions other = options[0];
+  other.hand_ik.start_samples = 300;
+  agree(planner.plan(views[0].points, other), plan(views[0].points, other));
+}
+
 TEST_CASE("plan: a dense cloud is read every k-th point, by a rule of the options alone, and indices stay the caller's") {
   // A million-point view: a narrow-angle high-resolution camera filled by the cylinder.
   const Scene scene = scenes()[2];

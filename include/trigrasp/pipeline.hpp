@@ -343,9 +343,10 @@ double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const 
 }
 
 /// The planner on every point of `cloud` (plan_with thins first); t0 is when the call began.
-template <class Searcher, class SizeCost, class ShapeCost, class Cloud, class... Manipulators>
+/// `prepared`: one HandIk per manipulator, in order (their options are replaced by options.hand_ik).
+template <class Searcher, class SizeCost, class ShapeCost, class Cloud, class... Manipulators, class... HandIks>
 PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
-                       const Searcher& searcher, std::chrono::steady_clock::time_point t0) {
+                       const std::tuple<HandIks...>& prepared, const Searcher& searcher, std::chrono::steady_clock::time_point t0) {
   using Clock = std::chrono::steady_clock;
   const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options.time_budget));
   auto since = [](Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); };
@@ -486,10 +487,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const std::size_t all_tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(all_tasks);
   std::vector<double> hand_seconds(all_tasks, 0.0), arm_seconds(all_tasks, 0.0);
-  // One hand IK solver per manipulator (each measures its hand's reach once).
-  const auto hand_iks = std::apply(
-      [&](const auto&... man) { return std::make_tuple(HandIk<std::decay_t<decltype(man.hand)>>(man.hand, options.hand_ik)...); },
-      manipulators);
+  // One hand IK solver per manipulator, with this plan's options (the hands' sampled
+  // configurations are the prepared solvers', not redone).
+  const auto hand_iks = std::apply([&](const auto&... ik) { return std::make_tuple(ik.with_options(options.hand_ik)...); }, prepared);
 
   // One task: hand IK of one candidate with one manipulator, then its arm IK.
   auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task) {
@@ -693,36 +693,89 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   return result;
 }
 
+template <class M>
+using manipulator_hand_t = std::decay_t<decltype(std::declval<M>().hand)>;
 }  // namespace detail
 
-/// Plans grasps on `cloud` (any PointCloud) with the given manipulators. Throws
-/// std::invalid_argument on bad options or an unusable cloud (empty, non-finite only, an extent
-/// beyond max_extent) before any work; "no grasp" is a result with a stage and a reason.
-/// A cloud larger than the budget allows (PlanOptions::thinning_step) is read every k-th point
-/// (those points are copied, 24 bytes each); the grasps' cloud_indices are always indices into
-/// `cloud`. Otherwise the cloud is read in place.
+/// The planner for a fixed set of manipulators, built once and used for many clouds (a
+/// perception loop): each hand's sampled configurations, which the hand IK chooses its starts
+/// from (HandIkOptions::start_samples of them, about 1.2 ms per hand for 1024), are made at
+/// construction rather than in every plan. plan() is const and keeps no state between calls:
+/// one Planner may plan on several threads at once, and gives what plan_with gives.
+template <class Searcher, class SizeCost, class ShapeCost, class... Manipulators>
+class Planner {
+ public:
+  static_assert(sizeof...(Manipulators) >= 1, "trigrasp::Planner needs at least one manipulator");
+
+  /// `hand_ik`: the options the hands are sampled with (only start_samples matters here; each
+  /// plan uses its own PlanOptions::hand_ik, and samples again if that asks for another number).
+  explicit Planner(std::tuple<Manipulators...> manipulators, const HandIkOptions& hand_ik = {}, Searcher searcher = Searcher{})
+      : manipulators_(std::move(manipulators)),
+        hand_iks_(std::apply(
+            [&](const auto&... man) { return std::make_tuple(HandIk<detail::manipulator_hand_t<Manipulators>>(man.hand, hand_ik)...); },
+            manipulators_)),
+        searcher_(std::move(searcher)) {}
+
+  /// Plans grasps on `cloud` (any PointCloud). Throws std::invalid_argument on bad options or an
+  /// unusable cloud (empty, non-finite only, an extent beyond max_extent) before any work; "no
+  /// grasp" is a result with a stage and a reason. A cloud larger than the budget allows
+  /// (PlanOptions::thinning_step) is read every k-th point (those points are copied, 24 bytes
+  /// each); the grasps' cloud_indices are always indices into `cloud`. Otherwise the cloud is
+  /// read in place.
+  template <class Cloud>
+  PlanResult plan(const Cloud& cloud, const PlanOptions& options = {}) const {
+    return plan(cloud, options, std::chrono::steady_clock::now());
+  }
+  /// As above, with the time budget (and PlanTimes::total) counted from `started` rather than
+  /// from the call, e.g. from when the cloud was captured.
+  template <class Cloud>
+  PlanResult plan(const Cloud& cloud, const PlanOptions& options, std::chrono::steady_clock::time_point started) const {
+    require_point_cloud<Cloud>();
+    options.validate();
+    const auto t0 = started;
+    const std::size_t points = cloud_size(cloud);
+    const std::size_t step = options.thinning_step(points);
+    if (step == 1) return detail::plan_points<Searcher, SizeCost, ShapeCost>(cloud, options, manipulators_, hand_iks_, searcher_, t0);
+    // Every step-th point, gathered: a strided walk over a large cloud misses the cache at every
+    // point, and the kd-tree walks the points many times.
+    std::vector<Eigen::Vector3d> kept;
+    kept.reserve(points / step + 1);
+    for (std::size_t i = 0; i < points; i += step) kept.push_back(cloud_point(cloud, i));
+    PlanResult result = detail::plan_points<Searcher, SizeCost, ShapeCost>(kept, options, manipulators_, hand_iks_, searcher_, t0);
+    result.cloud_points = points;
+    result.thinning_step = step;
+    for (Grasp& g : result.grasps) {
+      for (auto& i : g.cloud_indices) i *= step;
+    }
+    return result;
+  }
+
+  const std::tuple<Manipulators...>& manipulators() const { return manipulators_; }
+
+ private:
+  std::tuple<Manipulators...> manipulators_;
+  std::tuple<HandIk<detail::manipulator_hand_t<Manipulators>>...> hand_iks_;
+  Searcher searcher_;
+};
+
+/// A Planner for `manipulators`, e.g. `const auto planner = make_planner(icub_manipulators());`
+/// then `planner.plan(cloud, options)` for every cloud.
+template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class... Manipulators>
+Planner<Searcher, SizeCost, ShapeCost, Manipulators...> make_planner(std::tuple<Manipulators...> manipulators, const HandIkOptions& hand_ik = {},
+                                                                     Searcher searcher = Searcher{}) {
+  return Planner<Searcher, SizeCost, ShapeCost, Manipulators...>(std::move(manipulators), hand_ik, std::move(searcher));
+}
+
+/// Plans grasps on `cloud` with the given manipulators: a Planner made for this one call (see
+/// Planner::plan for what it throws and returns). To plan on many clouds, make the Planner once.
 template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class Cloud, class... Manipulators>
 PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
                      const Searcher& searcher = Searcher{}) {
   require_point_cloud<Cloud>();
   static_assert(sizeof...(Manipulators) >= 1, "trigrasp::plan needs at least one manipulator");
   options.validate();
-  const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t points = cloud_size(cloud);
-  const std::size_t step = options.thinning_step(points);
-  if (step == 1) return detail::plan_points<Searcher, SizeCost, ShapeCost>(cloud, options, manipulators, searcher, t0);
-  // Every step-th point, gathered: a strided walk over a large cloud misses the cache at every
-  // point, and the kd-tree walks the points many times.
-  std::vector<Eigen::Vector3d> kept;
-  kept.reserve(points / step + 1);
-  for (std::size_t i = 0; i < points; i += step) kept.push_back(cloud_point(cloud, i));
-  PlanResult result = detail::plan_points<Searcher, SizeCost, ShapeCost>(kept, options, manipulators, searcher, t0);
-  result.cloud_points = points;
-  result.thinning_step = step;
-  for (Grasp& g : result.grasps) {
-    for (auto& i : g.cloud_indices) i *= step;
-  }
-  return result;
+  const auto started = std::chrono::steady_clock::now();  // the hands' sampling counts against the budget
+  return make_planner<Searcher, SizeCost, ShapeCost>(manipulators, options.hand_ik, searcher).plan(cloud, options, started);
 }
 
 /// plan_with for the iCub's two hands and arms.

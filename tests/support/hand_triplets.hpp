@@ -4,6 +4,11 @@
 #include <trigrasp/ik/hand_ik.hpp>
 #include <trigrasp/random.hpp>
 
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+
 namespace trigrasp::test {
 
 template <class H>
@@ -44,6 +49,41 @@ MadeTriplet<H> triplet_from_fk(const H& hand, Rng& rng) {
   m.object = Ellipsoid::sphere(centroid, 0.01);
   m.palm_outside = detail::inflated(m.object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) > 1.0;
   return m;
+}
+
+struct RoundTrip {
+  int tried = 0, solved = 0;
+  double worst_error = 0.0;  ///< metres, pad centre to target, over the solved
+};
+/// Solves `tries` triplets made by forward kinematics (those whose palm is outside the object)
+/// and checks every success independently, by forward kinematics of the returned joints at the
+/// returned palm pose: pads on their targets (1 mm), pushing into the surface, joints within
+/// limits, palm outside, a proper rotation.
+template <class Ik, class H>
+RoundTrip round_trip(const Ik& ik, const H& hand, int tries, std::uint64_t seed) {
+  Rng rng(seed);
+  RoundTrip r;
+  while (r.tried < tries) {
+    const auto made = triplet_from_fk(hand, rng);
+    if (!made.palm_outside) continue;
+    ++r.tried;
+    const auto s = ik.solve(made.contacts, made.object);
+    if (!s.success()) continue;
+    ++r.solved;
+    const auto tips = hand.fingertips(s.joints);
+    for (std::size_t f = 0; f < 3; ++f) {
+      const auto& c = made.contacts[static_cast<std::size_t>(s.contact_of_finger[f])];
+      const double error = (s.palm * tips[f].position - (c.position + hand.fingertip_radius() * c.normal)).norm();
+      r.worst_error = std::max(r.worst_error, error);
+      CHECK(error < 1e-3);
+      CHECK((s.palm.linear() * tips[f].push).dot(c.normal) < 0.0);  // pushes into the surface
+    }
+    CHECK((s.joints.array() >= hand.lower_limits().array()).all());
+    CHECK((s.joints.array() <= hand.upper_limits().array()).all());
+    CHECK(made.object.level(s.palm * detail::palm_centre_of(hand)) >= 1.0 - 1e-3);
+    CHECK(std::abs(s.palm.linear().determinant() - 1.0) < 1e-9);
+  }
+  return r;
 }
 
 }  // namespace trigrasp::test

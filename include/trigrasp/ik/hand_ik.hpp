@@ -592,6 +592,15 @@ class HandIk {
     copy.options_.phalanx_clearance = false;
     return copy;
   }
+  /// This solver with other options; the hand's sampled configurations (the constructor's work,
+  /// about 1.2 ms per 1024) are kept unless `options` asks for another number of them.
+  HandIk with_options(const HandIkOptions& options) const {
+    options.validate();
+    HandIk copy = *this;
+    copy.options_ = options;
+    if (options.start_samples != options_.start_samples) copy.sample_hand();
+    return copy;
+  }
 
   const H& hand() const { return hand_; }
   const HandIkOptions& options() const { return options_; }

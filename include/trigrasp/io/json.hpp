@@ -59,22 +59,19 @@ inline std::string json_number(double v) {
   o << std::setprecision(10) << v;
   return o.str();
 }
+/// A JSON array of the numbers of `v`: an Eigen vector or a std::array.
 template <class V>
 std::string json_vector(const V& v) {
   std::string s = "[";
-  for (Eigen::Index i = 0; i < static_cast<Eigen::Index>(v.size()); ++i) s += (i ? "," : "") + json_number(v[i]);
-  return s + "]";
-}
-template <class A>
-std::string json_array(const A& a) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < a.size(); ++i) s += (i ? "," : "") + json_number(static_cast<double>(a[i]));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(v.size()); ++i) {
+    if (i) s += ',';  // appended in place: GCC 12 warns (falsely, -Wrestrict) on "," + string
+    s += json_number(static_cast<double>(v[static_cast<decltype(v.size())>(i)]));
+  }
   return s + "]";
 }
 }  // namespace detail
 
 inline std::string to_json(const PlanResult& r) {
-  using detail::json_array;
   using detail::json_number;
   using detail::json_string;
   using detail::json_vector;
@@ -101,9 +98,9 @@ inline std::string to_json(const PlanResult& r) {
       << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": {\"position\": "
       << json_vector(g.palm_in_root.translation()) << ", \"quaternion_wxyz\": [" << json_number(q.w()) << "," << json_number(q.x()) << ","
       << json_number(q.y()) << "," << json_number(q.z()) << "]},\n     \"hand_joints\": " << json_vector(g.hand_joints)
-      << ", \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ",\n     \"finger_contacts\": " << json_array(g.contact_of_finger)
+      << ", \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ",\n     \"finger_contacts\": " << json_vector(g.contact_of_finger)
       << ", \"pad_positions\": [" << json_vector(g.pad_positions[0]) << "," << json_vector(g.pad_positions[1]) << "," << json_vector(g.pad_positions[2])
-      << "],\n     \"position_errors\": " << json_array(g.position_error) << ", \"force_normal_angles\": " << json_array(g.force_normal_angle)
+      << "],\n     \"position_errors\": " << json_vector(g.position_error) << ", \"force_normal_angles\": " << json_vector(g.force_normal_angle)
       << ",\n     \"hand_ik_success\": " << (g.hand_ik_success ? "true" : "false") << ", \"hand_ik_reason\": " << json_string(g.hand_ik_reason)
       << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"reachable\": " << (g.reachable ? "true" : "false")
       << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
