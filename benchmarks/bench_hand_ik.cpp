@@ -1,7 +1,8 @@
 // Hand IK on triplets found on real data (paper Table II): for every single view of the YCB
 // meshes (../shared/data/views) and each of --search-seeds swarm seeds (5; seeds 7, 8, ...), the
-// swarm's best triplets for the iCub's shapes (1 and 2, K = 3 each, mu 0.6, voxel leaf 1 cm as the authors used, d(T) aimed at the planner's area_fraction of
-// a_max: 0.5; --area-fraction 1 is the paper's), solved with the right and the left iCub hand
+// swarm's best triplets for the iCub's shapes (1 and 2, K = 3 each, mu 0.6, voxel leaf 1 cm as
+// the authors used, d(T) aimed at the planner's area_fraction of a_max: 0.5; --area-fraction 1 is
+// the paper's), solved with the right and the left iCub hand
 // against the view's ellipsoid. Prints, per object and overall: triplets, IK successes and
 // failures, mean pad-to-target distance (mm), mean angle between each pad's force and the contact
 // normal (rad; pi is ideal), and the median time per triplet and hand (all six finger assignments);
@@ -250,8 +251,9 @@ int main(int argc, char** argv) {
       }
     }
   };
-  solve_every(runs[0], HandIk<IcubRightHand>(IcubRightHand{}, runs[0].options), HandIk<IcubLeftHand>(IcubLeftHand{}, runs[0].options), repeat);
-  solve_every(runs[1], HandIk<IcubRightHand>(IcubRightHand{}, runs[1].options), HandIk<IcubLeftHand>(IcubLeftHand{}, runs[1].options), repeat);
+  for (std::size_t r = 0; r < 2; ++r) {  // these options, then the baseline
+    solve_every(runs[r], HandIk<IcubRightHand>(IcubRightHand{}, runs[r].options), HandIk<IcubLeftHand>(IcubLeftHand{}, runs[r].options), repeat);
+  }
 #if TRIGRASP_HAVE_IPOPT
   // The same formulation and starts; IPOPT gets 100x SLSQP's time budget per triplet, so that
   // the comparison is of where each converges, not of who hits the budget first. Timed once

@@ -732,16 +732,15 @@ class Planner {
   PlanResult plan(const Cloud& cloud, const PlanOptions& options, std::chrono::steady_clock::time_point started) const {
     require_point_cloud<Cloud>();
     options.validate();
-    const auto t0 = started;
     const std::size_t points = cloud_size(cloud);
     const std::size_t step = options.thinning_step(points);
-    if (step == 1) return detail::plan_points<Searcher, SizeCost, ShapeCost>(cloud, options, manipulators_, hand_iks_, searcher_, t0);
+    if (step == 1) return detail::plan_points<Searcher, SizeCost, ShapeCost>(cloud, options, manipulators_, hand_iks_, searcher_, started);
     // Every step-th point, gathered: a strided walk over a large cloud misses the cache at every
     // point, and the kd-tree walks the points many times.
     std::vector<Eigen::Vector3d> kept;
     kept.reserve(points / step + 1);
     for (std::size_t i = 0; i < points; i += step) kept.push_back(cloud_point(cloud, i));
-    PlanResult result = detail::plan_points<Searcher, SizeCost, ShapeCost>(kept, options, manipulators_, hand_iks_, searcher_, t0);
+    PlanResult result = detail::plan_points<Searcher, SizeCost, ShapeCost>(kept, options, manipulators_, hand_iks_, searcher_, started);
     result.cloud_points = points;
     result.thinning_step = step;
     for (Grasp& g : result.grasps) {
@@ -771,9 +770,7 @@ Planner<Searcher, SizeCost, ShapeCost, Manipulators...> make_planner(std::tuple<
 template <class Searcher = Dpso, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost, class Cloud, class... Manipulators>
 PlanResult plan_with(const Cloud& cloud, const PlanOptions& options, const std::tuple<Manipulators...>& manipulators,
                      const Searcher& searcher = Searcher{}) {
-  require_point_cloud<Cloud>();
-  static_assert(sizeof...(Manipulators) >= 1, "trigrasp::plan needs at least one manipulator");
-  options.validate();
+  options.validate();  // before the hands are sampled; the Planner checks the cloud type and the manipulators
   const auto started = std::chrono::steady_clock::now();  // the hands' sampling counts against the budget
   return make_planner<Searcher, SizeCost, ShapeCost>(manipulators, options.hand_ik, searcher).plan(cloud, options, started);
 }

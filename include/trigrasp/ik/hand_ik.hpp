@@ -12,8 +12,9 @@
 //   - the joints respect their limits,
 // minimising sum_i (1 + z_i . n_i) in [0, 6]: each pad pushes along -n_i (0 is ideal).
 // Solved with NLopt's SLSQP (the LocalSolver policy; ik/ipopt_solver.hpp offers IPOPT) from
-// analytic gradients (checked against finite differences in the tests), for every assignment of contacts to fingers and several starts (the first ones chosen
-// from a table of sampled hand configurations whose pads fit the targets); the best success wins
+// analytic gradients (checked against finite differences in the tests), for every assignment of
+// contacts to fingers and several starts (the first ones chosen from a table of sampled hand
+// configurations whose pads fit the targets); the best success wins
 // by a fixed order (lowest cost, then assignment and start order), so the answer does not depend
 // on timing. The palm pose is x = [p, w, q]: position p, orientation R = R0 Exp(w) about a start
 // orientation R0 (fitted to the contacts), actuated joints q.
@@ -588,9 +589,9 @@ class HandIk {
 
   /// This solver with phalanx clearance off; what the constructor measured is kept, not redone.
   HandIk without_phalanx_clearance() const {
-    HandIk copy = *this;
-    copy.options_.phalanx_clearance = false;
-    return copy;
+    HandIkOptions o = options_;
+    o.phalanx_clearance = false;
+    return with_options(o);
   }
   /// This solver with other options; the hand's sampled configurations (the constructor's work,
   /// about 1.2 ms per 1024) are kept unless `options` asks for another number of them.
@@ -952,7 +953,7 @@ class HandIk {
   H hand_;
   HandIkOptions options_;
   LocalSolver solver_;
-  std::shared_ptr<const std::vector<SampledStart>> start_table_;  // shared by copies (without_phalanx_clearance)
+  std::shared_ptr<const std::vector<SampledStart>> start_table_;  // shared by copies (with_options)
   Eigen::Vector3d palm_centre_;
   double palm_radius_ = 0.0;
   struct ClearanceEnd {
