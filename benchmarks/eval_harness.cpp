@@ -7,7 +7,7 @@
 //
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
-//                                    [--start-samples N] [--require-clear]
+//                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S] [--hand-budget S]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -17,7 +17,11 @@
 // previous default) instead of sampled configurations, --start-samples sets how many are sampled
 // (HandIkOptions::start_samples); --require-clear: the planner refuses the
 // grasps it counts as going into the object (PlanOptions::require_clear), so they count as
-// planner failures rather than penetrations.
+// planner failures rather than penetrations. --hidden: PlanOptions::hidden_contacts (the mirrored
+// back searched too when the seen side gives no clear grasp); --point-symmetry: the view
+// completed by point reflection (PlanOptions::up zero) instead of the half turn about the
+// vertical; --budget: the plan's time budget, seconds (1); --hand-budget: each triplet's hand IK
+// budget, seconds (HandIkOptions::time_budget, 0.05).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -43,6 +47,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--objects") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
     else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
     else if (!std::strcmp(argv[i], "--require-clear")) options.plan.require_clear = true;
+    else if (!std::strcmp(argv[i], "--hidden")) options.plan.hidden_contacts = true;
+    else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up = Eigen::Vector3d::Zero();
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));

@@ -45,6 +45,11 @@ void print_help() {
       "                      (slower; grasps that stay clear of the unseen side more often)\n"
       "  --require-clear     return no grasp rather than one that goes more than 2 mm into the object\n"
       "                      as the planner completed it (the reason gives the shallowest)\n"
+      "  --hidden-contacts   when the seen side gives no clear grasp, search the hidden back too (the\n"
+      "                      view completed by symmetry); a grasp may then touch points not in the cloud\n"
+      "  --up x y z          upward normal of the support the object stands on, root frame, unit\n"
+      "                      (default 0 0 1); the view is completed by a half turn about the vertical\n"
+      "                      through the object; 0 0 0: by point reflection through its centre\n"
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
       "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
@@ -103,6 +108,10 @@ int main(int argc, char** argv) {
       options.hand_ik.phalanx_clearance = true;
     } else if (a == "--require-clear") {
       options.require_clear = true;
+    } else if (a == "--hidden-contacts") {
+      options.hidden_contacts = true;
+    } else if (a == "--up") {
+      for (int k = 0; k < 3; ++k) options.up[k] = number(i, argc, argv, "--up");
     } else if (a == "--reserve") {
       const double r = number(i, argc, argv, "--reserve");
       if (!(r >= 0.0 && r <= 100.0 && r == std::floor(r))) usage_error("--reserve is a whole number from 0 to 100");

@@ -199,3 +199,60 @@ TEST_CASE("the object ellipsoid completes a single view of a standing can about 
   CHECK(along < 0.87 * height);
   CHECK(along > 0.5 * height);
 }
+
+TEST_CASE("view symmetry: the half turn about a vertical axis keeps heights and undoes itself, and without an axis it is the point reflection") {
+  detail::ViewSymmetry half_turn{Eigen::Vector3d(-0.3, 0.02, -0.05), Eigen::Vector3d::UnitZ()};
+  detail::ViewSymmetry point{half_turn.centre, Eigen::Vector3d::Zero()};
+  for (const Eigen::Vector3d& p : std::vector<Eigen::Vector3d>{{-0.27, 0.05, 0.01}, {-0.35, -0.01, -0.09}}) {
+    const Eigen::Vector3d m = half_turn.mirror(p);
+    CHECK(m.z() == doctest::Approx(p.z()));
+    CHECK((m.head<2>() + p.head<2>() - 2.0 * half_turn.centre.head<2>()).norm() < 1e-12);  // opposite across the axis
+    CHECK((half_turn.mirror(m) - p).norm() < 1e-12);
+    CHECK((point.mirror(p) - (2.0 * point.centre - p)).norm() < 1e-12);
+  }
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.5, 0.8).normalized();
+  CHECK(half_turn.mirror_direction(n).norm() == doctest::Approx(1.0));
+  CHECK((half_turn.mirror_direction(n) - Eigen::Vector3d(-n.x(), -n.y(), n.z())).norm() < 1e-12);
+}
+
+// The completion judged against the analytic shapes it stands for: every seen point's mirror
+// should lie on the hidden side of the true surface.
+TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on the true surfaces, closer with the vertical axis") {
+  const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  const double radius = 0.034, height = 0.102;
+  const sensor::Cylinder can{centre - Eigen::Vector3d(0, 0, height / 2), Eigen::Vector3d::UnitZ(), radius, height};
+  auto can_distance = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d l = p - can.base;
+    const double r = std::hypot(l.x(), l.y());
+    const double side = std::abs(r - radius), cap = std::min(std::abs(l.z()), std::abs(l.z() - height));
+    return r <= radius ? std::min(side, cap) : std::hypot(r - radius, std::max({0.0, -l.z(), l.z() - height}));
+  };
+  const double sphere_radius = 0.035;
+  auto sphere_distance = [&](const Eigen::Vector3d& p) { return std::abs((p - centre).norm() - sphere_radius); };
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;
+  for (const bool is_can : {true, false}) {
+    const sensor::View view = is_can ? sensor::render({can}, camera, noise, 5) : sensor::render({sensor::Sphere{centre, sphere_radius}}, camera, noise, 5);
+    REQUIRE(view.points.size() > 1000);
+    const auto contacts = view_contacts(view, camera);
+    double median[2] = {0.0, 0.0};
+    for (const int with_axis : {0, 1}) {
+      const detail::CompletedView c = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position, contacts,
+                                                            Eigen::Vector3d(0.0, 0.0, with_axis ? 1.0 : 0.0));
+      std::vector<double> error;
+      for (const Contact& k : contacts) {
+        const Eigen::Vector3d m = c.symmetry.mirror(k.position);
+        error.push_back(is_can ? can_distance(m) : sphere_distance(m));
+        CHECK(std::abs(c.symmetry.mirror_direction(k.normal).norm() - 1.0) < 1e-12);
+      }
+      std::nth_element(error.begin(), error.begin() + static_cast<std::ptrdiff_t>(error.size() / 2), error.end());
+      median[with_axis] = error[error.size() / 2];
+    }
+    MESSAGE(std::string(is_can ? "can" : "sphere") << ": mirrored contacts' median distance to the true surface " << median[1] * 1e3
+                                        << " mm with the vertical axis, " << median[0] * 1e3 << " mm by point reflection");
+    // The can's rims are sharp and its normals there blurred: a little more than the sphere.
+    CHECK(median[1] < (is_can ? 0.0025 : 0.0015));
+    if (is_can) CHECK(median[1] < 0.6 * median[0]);
+  }
+}

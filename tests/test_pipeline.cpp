@@ -392,6 +392,7 @@ TEST_CASE("plan: bad input is an error before any work") {
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.normal_radius = std::nan(""); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.cloud_to_root.linear() *= 2.0; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.hand_ik.starts = 0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.up = Eigen::Vector3d(0, 0, 2); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(std::vector<Eigen::Vector3d>{}, PlanOptions{}), std::invalid_argument);
   std::vector<Eigen::Vector3d> millimetres;
   for (const auto& p : view.points) millimetres.push_back(1000.0 * p);
@@ -529,4 +530,81 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   PlanOptions bad;
   bad.reserve_triplets_per_shape = 101;
   CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
+}
+
+// A box turned square to the camera shows only its front and its top: at mu = 0.6 no triplet on
+// faces at right angles is force closure. Completed by the half turn about the vertical, its
+// front stands for its back, and a grasp across the box is found, its hidden contact on the true
+// back face.
+TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is grasped across it, on its true back") {
+  sensor::Box box;
+  box.centre = kObject;
+  box.half_extents = {0.02, 0.03, 0.04};  // 4 cm deep along the view, 6 cm wide, 8 cm tall
+  const Scene scene = box_at(kObject);
+  auto box_distance = [&](const Eigen::Vector3d& p) {
+    const Eigen::Vector3d d = (p - box.centre).cwiseAbs() - box.half_extents;
+    const double outside = d.cwiseMax(0.0).norm();
+    return outside > 0.0 ? outside : -d.maxCoeff();
+  };
+  const auto view = view_of(box);
+  PlanOptions o = options_for(scene);
+  o.mu = 0.6;
+  o.time_budget = 30.0;
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
+  const PlanResult seen_only = plan(view.points, o);
+  REQUIRE_FALSE(seen_only.found());
+  CHECK(seen_only.failed_stage == PlanStage::Search);
+  o.hidden_contacts = true;
+  const PlanResult r = plan(view.points, o);
+  REQUIRE(r.found());
+  const Grasp& g = r.best();
+  int hidden = 0;
+  for (std::size_t f = 0; f < 3; ++f) {
+    const Contact& c = g.contacts[f];
+    CAPTURE(f);
+    if (!g.hidden[f]) {
+      CHECK((c.position - view.points[g.cloud_indices[f]]).norm() < 1e-12);
+      continue;
+    }
+    ++hidden;
+    // On the back face (x = centre - 2 cm), normal backwards (-x), mirroring a seen point.
+    CHECK(std::abs(box_distance(c.position)) < 0.004);
+    CHECK(c.position.x() < box.centre.x() - 0.01);
+    CHECK(c.normal.dot(-Eigen::Vector3d::UnitX()) > std::cos(0.3));
+    CHECK(view.points[g.cloud_indices[f]].x() > box.centre.x() + 0.01);
+  }
+  CHECK(hidden >= 1);
+  // Force closure on the true box's normals at the contacts, by the exact test.
+  Triplet truth;
+  for (std::size_t f = 0; f < 3; ++f) {
+    Eigen::Vector3d n = Eigen::Vector3d::Zero();
+    const Eigen::Vector3d d = (g.contacts[f].position - box.centre).cwiseQuotient(box.half_extents);
+    int axis = 0;
+    d.cwiseAbs().maxCoeff(&axis);
+    n[axis] = d[axis] > 0.0 ? 1.0 : -1.0;
+    truth[f] = Contact{g.contacts[f].position, n};
+  }
+  CHECK(is_force_closure(truth, o.mu));
+
+  // Where the view's own triplets give a clear grasp, hidden_contacts changes nothing.
+  int compared = 0;
+  for (const Eigen::Vector3d& place : std::vector<Eigen::Vector3d>{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}}) {
+    const Scene sphere = sphere_at(place);
+    const auto sphere_view = view_of(sphere.shape, place);
+    PlanOptions so = options_for(sphere, place);
+    so.time_budget = 30.0;
+    so.hand_ik.time_budget = 30.0;
+    so.arm_ik.time_budget = 30.0;
+    so.hand_ik.phalanx_clearance = true;
+    const PlanResult plain = plan(sphere_view.points, so);
+    if (!plain.found() || !plain.best().clear) continue;
+    ++compared;
+    so.hidden_contacts = true;
+    const PlanResult with_hidden = plan(sphere_view.points, so);
+    REQUIRE(with_hidden.found());
+    CHECK(same_grasp(with_hidden.best(), plain.best()));
+    CHECK(with_hidden.grasps.size() == plain.grasps.size());
+  }
+  CHECK(compared >= 1);
 }

@@ -90,6 +90,12 @@ inline DpsoParameters planner_swarm() {
 struct PlanOptions {
   Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
+  /// Root frame: the upward normal of the support the object stands on (the iCub's root frame
+  /// has z up). The hidden back's surface (the phalanx clearance's, hidden_contacts') is the
+  /// seen contacts' half turn about the vertical line through the object, which keeps heights;
+  /// zero: their point reflection through its centre, for an object held in the air (the
+  /// ranking's ellipsoid always uses that: detail::complete_view).
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
   double normal_radius = kIcubFingertipRadius;  ///< metres: PCA neighbourhood (the fingertip)
   int normal_min_neighbours = 5;
   double voxel_leaf = 0.01;                     ///< metres
@@ -127,9 +133,19 @@ struct PlanOptions {
   /// by Grasp::clear), for callers that judge it themselves.
   bool require_clear = false;
   /// With HandIkOptions::phalanx_clearance: keep the phalanges clear of the completed surface
-  /// (the sampled contacts and their reflection through the object's centre) rather than of the
+  /// (the sampled contacts and their mirrors on the hidden side: ViewSymmetry) rather than of the
   /// ellipsoid, and measure the intrusion for the ranking from it too.
   bool clearance_surface = true;
+  /// Contacts on the hidden back too: when the view's own triplets give no grasp that stays
+  /// clear and usable (or no force-closure triplet at all), the search runs again over the
+  /// contacts and their mirrors (ViewSymmetry: the completion the clearance uses), and its
+  /// triplets with a mirrored contact are solved. For an object the view cannot be grasped on
+  /// alone (a box showing no two opposite faces). Off by default: on the harness it found
+  /// grasps for all 24 gelatin-box trials (against 14) and judged on the meshes moved the
+  /// successes from 63 to 66 of 144 with phalanx clearance (14 to 16 without; the soup can's
+  /// from 0 to 5 of 24), at twice the planning time; a mug's mirrored handle misleads it
+  /// (trigrasp_eval --hidden).
+  bool hidden_contacts = false;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -159,6 +175,8 @@ struct PlanOptions {
     if (!cloud_to_root.matrix().allFinite() || std::abs(cloud_to_root.linear().determinant() - 1.0) > 1e-6)
       detail::throw_invalid(w, "cloud_to_root", "non-rigid", "must be a finite rigid transform");
     if (!viewpoint.allFinite()) detail::throw_invalid(w, "viewpoint", "non-finite", "must be finite");
+    if (!up.allFinite() || (up.norm() > 0.0 && std::abs(up.norm() - 1.0) > 1e-6))
+      detail::throw_invalid(w, "up", up.norm(), "must be a unit vector or zero");
     detail::require_positive(w, "normal_radius", normal_radius);
     if (normal_min_neighbours < 3) detail::throw_invalid(w, "normal_min_neighbours", normal_min_neighbours, "must be at least 3");
     detail::require_positive(w, "voxel_leaf", voxel_leaf);
@@ -188,6 +206,9 @@ struct PlanOptions {
 struct Grasp {
   std::array<Contact, 3> contacts{};             ///< positions and outward normals
   std::array<std::size_t, 3> cloud_indices{};    ///< of the contacts in the caller's cloud
+  /// The contact is on the view's hidden back (PlanOptions::hidden_contacts): the mirror of the
+  /// seen point that cloud_indices names.
+  std::array<bool, 3> hidden{false, false, false};
   int desired_shape = 0;                         ///< the search run that found it
   int shape = 0;                                 ///< counter-overlapping pairs it has
   double size_cost = 0.0, shape_cost = 0.0, search_cost = 0.0;
@@ -257,11 +278,36 @@ namespace detail {
 template <class M>
 concept HasArm = !std::is_same_v<decltype(std::declval<M>().arm), NoArm>;
 
-/// The object's ellipsoid (root frame) from a single view. A view shows only the front of the
-/// object; its covariance alone gives a flat ellipsoid in front of the true centre, and a palm
-/// kept outside it can sit inside the unseen back. So the view is completed by symmetry about a
-/// centre c: each point p and its reflection 2c - p (exact for a sphere, a cylinder, a box; an
-/// assumption for the rest). The centre:
+/// The symmetry that completes a single view: a point p of the visible front stands for its
+/// mirror on the hidden back. With an `axis` (unit, root frame: the support's upward normal) the
+/// mirror is the half turn about the line through `centre` along it, which keeps every point's
+/// height: exact for a body of revolution standing on the support (a can, a mug's body, a
+/// fruit) and for a box, whatever the centre's height. With a zero axis it is the point
+/// reflection through `centre` (exact for a sphere, a cylinder or a box in any pose).
+struct ViewSymmetry {
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  Eigen::Vector3d axis = Eigen::Vector3d::Zero();
+
+  Eigen::Vector3d mirror_direction(const Eigen::Vector3d& d) const { return -d + 2.0 * d.dot(axis) * axis; }
+  Eigen::Vector3d mirror(const Eigen::Vector3d& p) const { return centre + mirror_direction(p - centre); }
+};
+
+/// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
+/// (the clearance's SurfaceModel, PlanOptions::hidden_contacts), and the ellipsoid of the view
+/// and its point reflection (their mean and covariance), which the ranking keeps the palm out of.
+struct CompletedView {
+  ViewSymmetry symmetry;
+  Ellipsoid ellipsoid;
+};
+
+/// Completes a single view (paper: the view shows only the object's front; a palm kept outside
+/// the front's own ellipsoid, flat and in front of the true centre, can sit inside the unseen
+/// back). `up` (root frame) is the support's upward normal.
+///
+/// The ellipsoid: the view and its point reflection through a centre c, which fills the unseen
+/// bottom as well as the back (a half turn keeps heights, and a view from above shows little of
+/// the lower half: on the harness its ellipsoid was too small and counted grasps clear that are
+/// not, trigrasp_eval --reserve 2 passing 21 of 144 against 31). The centre c:
 ///   - where surface normals are given (the contacts, root frame), the point nearest all their
 ///     lines in the least-squares sense: a convex object's normals point away from its middle
 ///     (a sphere's all pass through its centre; a can's side normals through its axis and its
@@ -270,10 +316,21 @@ concept HasArm = !std::is_same_v<decltype(std::declval<M>().arm), NoArm>;
 ///     the view's mean along the viewing direction, at the depth of the deepest visible points
 ///     (the 99th percentile, against outliers), which is right for a sphere and too deep for a
 ///     can seen from above (the back of its top).
-/// Regularised by (1 mm)^2 so that a flat patch still gives an ellipsoid.
+/// Regularised by (1 mm)^2 so that a flat patch still has volume.
+///
+/// The mirror (`symmetry`): with `up` zero, that point reflection. With `up` a unit vector, the
+/// half turn about the vertical line through a centre fitted across it: the contacts' normal
+/// lines projected onto the support's plane, each weighing as much as its normal lies across
+/// `up` (a body of revolution's all pass through its axis), plus, for normals along `up` (a top
+/// face), their points' horizontal middle, weighted by (n.up)^8 so that a sphere's oblique upper
+/// normals, whose visible points lean toward the camera, count little; pulled toward the rim
+/// estimate ten times more softly than the 3-D fit. In 3-D the lines of a standing can's rim
+/// (leaning 45 degrees) meet the axis higher than its side's, and the silhouette's normals lean
+/// toward the camera: the mirrored contacts of the shared soup-can views lay 6.1 mm from the
+/// mesh (mean of the views' medians) by point reflection, 0.9 mm by the half turn.
 template <class Cloud>
-Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
-                          std::span<const Contact> normals_root = {}) {
+CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
+                            std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero()) {
   std::vector<Eigen::Vector3d> points;
   const std::size_t size = cloud_size(cloud);
   points.reserve(size);
@@ -292,26 +349,54 @@ Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, 
   const std::size_t k99 = std::min(depth.size() - 1, static_cast<std::size_t>(0.99 * static_cast<double>(depth.size())));
   std::nth_element(depth.begin(), depth.begin() + static_cast<std::ptrdiff_t>(k99), depth.end());
   const Eigen::Vector3d rim_centre = mean + std::max(0.0, depth[k99]) * view;
-  Eigen::Vector3d centre = rim_centre;
-  if (normals_root.size() >= 3) {
-    // min sum |(I - n n^T)(c - p)|^2 + w |c - rim_centre|^2, w small against the normals' weight.
-    const double pull = 0.05 * static_cast<double>(normals_root.size());
-    Eigen::Matrix3d a = pull * Eigen::Matrix3d::Identity();
-    Eigen::Vector3d b = pull * rim_centre;
+  const Eigen::Vector3d u = up.norm() > 1e-12 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d::Zero();
+
+  // min sum_i |(I - n_i n_i^T)(c - p_i)|^2 + pull |c - rim_centre|^2 in 3-D; across `up`, each
+  // term's horizontal block with the weight along `up` replaced, and c's height left free.
+  auto fit_centre = [&](bool across_up, double pull_per_normal) {
+    if (normals_root.size() < 3) return rim_centre;
+    const Eigen::Matrix3d p = across_up ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() - u * u.transpose()) : Eigen::Matrix3d::Identity();
+    const double pull = pull_per_normal * static_cast<double>(normals_root.size());
+    Eigen::Matrix3d a = pull * p;
+    Eigen::Vector3d b = pull * p * rim_centre;
+    if (across_up) {
+      a += u * u.transpose();
+      b += u * u.dot(rim_centre);
+    }
     for (const Contact& c : normals_root) {
-      const Eigen::Matrix3d across = Eigen::Matrix3d::Identity() - c.normal * c.normal.transpose();
-      a += across;
-      b += across * c.position;
+      Eigen::Matrix3d lines = Eigen::Matrix3d::Identity() - c.normal * c.normal.transpose();
+      if (across_up) {
+        const Eigen::Vector3d m = p * c.normal;
+        lines = (m.squaredNorm() + std::pow(std::abs(c.normal.dot(u)), 8)) * p - m * m.transpose();
+      }
+      a += lines;
+      b += lines * c.position;
     }
     const Eigen::Vector3d fitted = a.ldlt().solve(b);
-    if (fitted.allFinite() && (fitted - mean).dot(view) > 0.0) centre = fitted;
-  }
+    return fitted.allFinite() && (fitted - mean).dot(p * view) > 0.0 ? fitted : rim_centre;
+  };
+  CompletedView out;
+  const Eigen::Vector3d centre = fit_centre(false, 0.05);
   // The points and their reflections have the mean `centre` and this covariance.
   Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const auto& p : points) cov += (p - centre) * (p - centre).transpose();
+  for (const auto& q : points) cov += (q - centre) * (q - centre).transpose();
   cov /= static_cast<double>(points.size());
   cov += Eigen::Matrix3d::Identity() * 1e-6;
-  return Ellipsoid::from_covariance(centre, cov);
+  out.ellipsoid = Ellipsoid::from_covariance(centre, cov);
+  out.symmetry.centre = centre;
+  if (u.norm() > 0.0) {
+    out.symmetry.axis = u;
+    out.symmetry.centre = fit_centre(true, 0.005);
+    out.symmetry.centre += u * u.dot(mean - out.symmetry.centre);  // the height does not matter: the view's
+  }
+  return out;
+}
+
+/// The ellipsoid of the completed view (complete_view; it does not depend on `up`).
+template <class Cloud>
+Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
+                          std::span<const Contact> normals_root = {}) {
+  return complete_view(cloud, to_root, viewpoint_root, normals_root).ellipsoid;
 }
 
 /// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
@@ -416,6 +501,31 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     return finish(PlanStage::Normals, why);
   }
 
+  // The view completed by symmetry (the ranking's ellipsoid, the clearance's surface) and, with
+  // hidden_contacts, the contacts and their mirrors; a mirror within 3/4 of a voxel of a seen
+  // contact shows nothing new and is left out.
+  const detail::CompletedView completed = detail::complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
+                                                                 std::span<const Contact>(contacts.contacts()), options.up);
+  std::optional<ContactSet> with_hidden;
+  if (options.hidden_contacts) {
+    std::vector<Contact> all = contacts.contacts();
+    std::vector<PointIndex> index_all;
+    for (std::size_t k = 0; k < contacts.size(); ++k) index_all.push_back(contacts.cloud_index(k));
+    const double too_close2 = 0.75 * 0.75 * options.voxel_leaf * options.voxel_leaf;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const Contact& c = contacts[k];
+      const Contact m{completed.symmetry.mirror(c.position), completed.symmetry.mirror_direction(c.normal)};
+      bool seen = false;
+      for (const Contact& v : contacts.contacts()) seen = seen || (v.position - m.position).squaredNorm() < too_close2;
+      if (seen) continue;
+      all.push_back(m);
+      index_all.push_back(contacts.cloud_index(k));
+    }
+    with_hidden.emplace(std::move(all), std::move(index_all));
+  }
+  // The visible contacts come first in it: a triplet of the view is the same triplet in both.
+  const ContactSet& searched = with_hidden ? *with_hidden : contacts;
+
   // 3. The search, one run per shape.
   t = Clock::now();
   const auto& first_hand = std::get<0>(manipulators).hand;
@@ -458,6 +568,27 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   for (const auto& r : result.searches) {
     if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
   }
+  // With hidden_contacts: the search again over the completed view, its triplets with a hidden
+  // contact appended; done when the view's own give no clear usable grasp (or none at all).
+  auto search_hidden = [&]() -> std::size_t {
+    if (!with_hidden || remaining() <= 0.0) return 0;
+    const auto th = Clock::now();
+    SearchOptions sh = so;
+    sh.time_budget = std::max(1e-4, remaining() * options.search_fraction);
+    auto more = search_shapes(configured, *with_hidden, objective, shapes, sh, options.threads == 0 ? 0 : options.threads);
+    result.seconds.search += since(th);
+    const std::size_t before = candidates.size();
+    for (const auto& r : more) {
+      if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
+      for (const auto& b : r.best) {
+        if (std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return i >= contacts.size(); }))
+          candidates.push_back({b.indices, r.desired_shape, b.evaluation});
+      }
+    }
+    result.searches.insert(result.searches.end(), more.begin(), more.end());
+    return candidates.size() - before;
+  };
+  if (candidates.empty()) search_hidden();
   if (candidates.empty()) {
     std::string why = "no force-closure triplet within the hand's spacing:";
     for (const auto& r : result.searches) why += " shape " + std::to_string(r.desired_shape) + ": " + r.reason() + ";";
@@ -466,25 +597,24 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
 
   // 4 and 5. Hand IK for every candidate and manipulator, then arm IK; tasks in a fixed order,
   // each independent, so the result does not depend on the threads.
-  const Ellipsoid object =
-      detail::cloud_ellipsoid(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint, std::span<const Contact>(contacts.contacts()));
+  const Ellipsoid& object = completed.ellipsoid;
   // With phalanx clearance, the phalanges keep clear of the completed surface: the contacts and
-  // their reflection through the ellipsoid's centre (the hidden side, by symmetry).
+  // their mirrors (the hidden side, by symmetry).
   std::optional<SurfaceModel> surface;
   if (options.hand_ik.phalanx_clearance && options.clearance_surface && contacts.size() > 0) {
     std::vector<Eigen::Vector3d> points, normals;
     for (const Contact& c : contacts.contacts()) {
       points.push_back(c.position);
       normals.push_back(c.normal);
-      points.push_back(2.0 * object.centre - c.position);
-      normals.push_back(-c.normal);
+      points.push_back(completed.symmetry.mirror(c.position));
+      normals.push_back(completed.symmetry.mirror_direction(c.normal));
     }
     surface.emplace(std::move(points), std::move(normals), options.voxel_leaf);
   }
   const SurfaceModel* surface_ptr = surface ? &*surface : nullptr;
   constexpr std::size_t kManipulators = sizeof...(Manipulators);
   // The task of candidate c and manipulator m is c * kManipulators + m, the reserve's included.
-  const std::size_t all_tasks = candidates.size() * kManipulators;
+  std::size_t all_tasks = candidates.size() * kManipulators;
   std::vector<std::optional<Grasp>> solved(all_tasks);
   std::vector<double> hand_seconds(all_tasks, 0.0), arm_seconds(all_tasks, 0.0);
   // One hand IK solver per manipulator, with this plan's options (the hands' sampled
@@ -494,7 +624,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // One task: hand IK of one candidate with one manipulator, then its arm IK.
   auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task) {
     using M = std::decay_t<decltype(man)>;
-    const Triplet triplet = contacts.triplet(cand.indices);
+    const Triplet triplet = searched.triplet(cand.indices);
     const auto th = Clock::now();
     auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left), std::nullopt, surface_ptr);
     // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
@@ -505,7 +635,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     Grasp g;
     for (std::size_t f = 0; f < 3; ++f) {
       g.contacts[f] = triplet[f];
-      g.cloud_indices[f] = contacts.cloud_index(cand.indices[f]);
+      g.cloud_indices[f] = searched.cloud_index(cand.indices[f]);
+      g.hidden[f] = cand.indices[f] >= contacts.size();
     }
     g.desired_shape = cand.desired_shape;
     g.shape = cand.evaluation.shape;
@@ -634,6 +765,16 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
                                        [&](const auto& g) { return g && g->usable() && clear(*g); });
   if (!clear_found && first_round < all_tasks && remaining() > 0.0) {
     run_tasks(first_round, all_tasks);
+    tasks = all_tasks;
+  }
+  const bool clear_now = std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(tasks),
+                                     [&](const auto& g) { return g && g->usable() && clear(*g); });
+  if (!clear_now && with_hidden && first_candidates > 0 && search_hidden() > 0) {
+    all_tasks = candidates.size() * kManipulators;
+    solved.resize(all_tasks);
+    hand_seconds.resize(all_tasks, 0.0);
+    arm_seconds.resize(all_tasks, 0.0);
+    run_tasks(tasks, all_tasks);
     tasks = all_tasks;
   }
   for (std::size_t task = 0; task < tasks; ++task) {

@@ -3,8 +3,8 @@
 //
 // An object's surface as oriented samples (points with outward unit normals), for keeping the
 // palm and the phalanges out of the object where an ellipsoid cannot: a can's rims, a box's
-// corners, a mug's handle. The planner builds it from the view's contacts and their point
-// reflection through the object's centre (the hidden side, completed by symmetry).
+// corners, a mug's handle. The planner builds it from the view's contacts and their mirrors (the
+// hidden side, completed by symmetry: pipeline.hpp's ViewSymmetry).
 //
 // The signed distance of x (metres, > 0 outside) is the Gaussian-weighted mean, over the k
 // samples nearest to x, of each sample's plane distance (x - p_i) . n_i; its gradient is exact

@@ -9,7 +9,8 @@
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
-//     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int}] x3,
+//     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int,
+//                   "hidden": bool (on the completed hidden back, mirroring cloud_index)}] x3,
 //     "desired_shape": int, "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "quality": num|null,
@@ -89,7 +90,7 @@ inline std::string to_json(const PlanResult& r) {
       << ", \"hand\": " << json_string(g.hand_name) << ", \"arm\": " << json_string(g.arm_name) << ",\n     \"contacts\": [";
     for (std::size_t f = 0; f < 3; ++f) {
       o << (f ? ", " : "") << "{\"position\": " << json_vector(g.contacts[f].position) << ", \"normal\": " << json_vector(g.contacts[f].normal)
-        << ", \"cloud_index\": " << g.cloud_indices[f] << "}";
+        << ", \"cloud_index\": " << g.cloud_indices[f] << ", \"hidden\": " << (g.hidden[f] ? "true" : "false") << "}";
     }
     const Eigen::Quaterniond q(g.palm_in_root.linear());
     o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
