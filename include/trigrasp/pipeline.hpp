@@ -501,11 +501,19 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     return finish(PlanStage::Normals, why);
   }
 
-  // The view completed by symmetry (the ranking's ellipsoid, the clearance's surface) and, with
-  // hidden_contacts, the contacts and their mirrors; a mirror within 3/4 of a voxel of a seen
-  // contact shows nothing new and is left out.
+  // The view completed by symmetry: the ranking's ellipsoid, and each contact's mirror on the
+  // hidden back (for the clearance's surface and the hidden contacts).
   const detail::CompletedView completed = detail::complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
                                                                  std::span<const Contact>(contacts.contacts()), options.up);
+  const bool clearance_surface = options.hand_ik.phalanx_clearance && options.clearance_surface;
+  std::vector<Contact> mirrors;
+  if (clearance_surface || options.hidden_contacts) {
+    mirrors.reserve(contacts.size());
+    for (const Contact& c : contacts.contacts())
+      mirrors.push_back({completed.symmetry.mirror(c.position), completed.symmetry.mirror_direction(c.normal)});
+  }
+  // With hidden_contacts, the contacts and then their mirrors; a mirror within 3/4 of a voxel of
+  // a seen contact shows nothing new and is left out.
   std::optional<ContactSet> with_hidden;
   if (options.hidden_contacts) {
     std::vector<Contact> all = contacts.contacts();
@@ -513,11 +521,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     for (std::size_t k = 0; k < contacts.size(); ++k) index_all.push_back(contacts.cloud_index(k));
     const double too_close2 = 0.75 * 0.75 * options.voxel_leaf * options.voxel_leaf;
     for (std::size_t k = 0; k < contacts.size(); ++k) {
-      const Contact& c = contacts[k];
-      const Contact m{completed.symmetry.mirror(c.position), completed.symmetry.mirror_direction(c.normal)};
-      bool seen = false;
-      for (const Contact& v : contacts.contacts()) seen = seen || (v.position - m.position).squaredNorm() < too_close2;
-      if (seen) continue;
+      const Contact& m = mirrors[k];
+      if ((contacts[contacts.nearest(m.position)].position - m.position).squaredNorm() < too_close2) continue;
       all.push_back(m);
       index_all.push_back(contacts.cloud_index(k));
     }
@@ -570,8 +575,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
   // With hidden_contacts: the search again over the completed view, its triplets with a hidden
   // contact appended; done when the view's own give no clear usable grasp (or none at all).
+  bool hidden_searched = false;
   auto search_hidden = [&]() -> std::size_t {
-    if (!with_hidden || remaining() <= 0.0) return 0;
+    if (!with_hidden || hidden_searched || remaining() <= 0.0) return 0;
+    hidden_searched = true;
     const auto th = Clock::now();
     SearchOptions sh = so;
     sh.time_budget = std::max(1e-4, remaining() * options.search_fraction);
@@ -588,7 +595,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     result.searches.insert(result.searches.end(), more.begin(), more.end());
     return candidates.size() - before;
   };
-  if (candidates.empty()) search_hidden();
+  if (candidates.empty()) first_candidates = search_hidden();
   if (candidates.empty()) {
     std::string why = "no force-closure triplet within the hand's spacing:";
     for (const auto& r : result.searches) why += " shape " + std::to_string(r.desired_shape) + ": " + r.reason() + ";";
@@ -601,13 +608,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // With phalanx clearance, the phalanges keep clear of the completed surface: the contacts and
   // their mirrors (the hidden side, by symmetry).
   std::optional<SurfaceModel> surface;
-  if (options.hand_ik.phalanx_clearance && options.clearance_surface && contacts.size() > 0) {
+  if (clearance_surface && contacts.size() > 0) {
     std::vector<Eigen::Vector3d> points, normals;
-    for (const Contact& c : contacts.contacts()) {
-      points.push_back(c.position);
-      normals.push_back(c.normal);
-      points.push_back(completed.symmetry.mirror(c.position));
-      normals.push_back(completed.symmetry.mirror_direction(c.normal));
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      points.push_back(contacts[k].position);
+      normals.push_back(contacts[k].normal);
+      points.push_back(mirrors[k].position);
+      normals.push_back(mirrors[k].normal);
     }
     surface.emplace(std::move(points), std::move(normals), options.voxel_leaf);
   }
@@ -761,15 +768,16 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const std::size_t first_round = first_candidates * kManipulators;
   run_tasks(0, first_round);
   std::size_t tasks = first_round;
-  const bool clear_found = std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(first_round),
-                                       [&](const auto& g) { return g && g->usable() && clear(*g); });
-  if (!clear_found && first_round < all_tasks && remaining() > 0.0) {
+  // Whether a task before `end` gave a usable grasp that stays clear.
+  auto clear_one_before = [&](std::size_t end) {
+    return std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(end),
+                       [&](const auto& g) { return g && g->usable() && clear(*g); });
+  };
+  if (!clear_one_before(first_round) && first_round < all_tasks && remaining() > 0.0) {
     run_tasks(first_round, all_tasks);
     tasks = all_tasks;
   }
-  const bool clear_now = std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(tasks),
-                                     [&](const auto& g) { return g && g->usable() && clear(*g); });
-  if (!clear_now && with_hidden && first_candidates > 0 && search_hidden() > 0) {
+  if (!clear_one_before(tasks) && search_hidden() > 0) {
     all_tasks = candidates.size() * kManipulators;
     solved.resize(all_tasks);
     hand_seconds.resize(all_tasks, 0.0);
