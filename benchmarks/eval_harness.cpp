@@ -8,6 +8,7 @@
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
 //                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S] [--hand-budget S]
+//                                    [--candidates] [--random-triplets]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -21,7 +22,11 @@
 // back searched too when the seen side gives no clear grasp); --point-symmetry: the view
 // completed by point reflection (PlanOptions::up zero) instead of the half turn about the
 // vertical; --budget: the plan's time budget, seconds (1); --hand-budget: each triplet's hand IK
-// budget, seconds (HandIkOptions::time_budget, 0.05).
+// budget, seconds (HandIkOptions::time_budget, 0.05). --candidates: every grasp the planner
+// solved is judged, not only the best, and a second table says in how many trials some candidate
+// passed (the most a better choice among them could reach); --random-triplets: uniformly drawn
+// feasible triplets instead of the swarm's (HarnessOptions::random_triplets; with --reserve R,
+// R + 1 per shape), to tell what the search costs choose from what the hand can take at all.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -50,6 +55,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--hidden")) options.plan.hidden_contacts = true;
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--candidates")) options.judge_candidates = true;
+    else if (!std::strcmp(argv[i], "--random-triplets")) options.random_triplets = true;
     else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up = Eigen::Vector3d::Zero();
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
@@ -77,4 +84,5 @@ int main(int argc, char** argv) {
   std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, iCub (both hands and arms), phalanx clearance %s\n\n",
               options.views, options.seeds, options.mu, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
   std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
+  if (options.judge_candidates) std::printf("\nEvery usable grasp the planner solved, judged on the mesh:\n\n%s", eval::candidate_table(all).c_str());
 }

@@ -47,3 +47,29 @@ TEST_CASE("evaluation harness smoke test: the apple at two headings, planned on 
   CHECK(table.find("**overall**") != std::string::npos);
   MESSAGE(table << eval::failure_summary(trials));
 }
+
+TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets and with uniformly drawn ones") {
+  const eval::ViewPlacement placement = eval::read_view_placement(trigrasp::test::data_file("views/apple_v0.json"));
+  const io::TriangleMesh mesh = io::read_obj(trigrasp::test::data_file(placement.mesh));
+  for (const bool random : {false, true}) {
+    CAPTURE(random);
+    eval::HarnessOptions options;
+    options.views = 1;
+    options.seeds = 1;
+    options.judge_candidates = true;
+    options.random_triplets = random;
+    options.plan.reserve_triplets_per_shape = 2;
+    const auto trials = eval::evaluate_object("apple", mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
+    REQUIRE(trials.size() == 1);
+    const eval::Trial& t = trials.front();
+    REQUIRE(t.planned);
+    // The best grasp is one of the candidates: judged alone and among them, the same verdict.
+    CHECK(t.candidates >= 1);
+    if (t.success) CHECK(t.candidates_passing >= 1);
+    CHECK(t.candidates_passing <= t.candidates);
+    CHECK(t.clear_candidates_passing <= std::min(t.candidates_clear, t.candidates_passing));
+    const std::string table = eval::candidate_table(trials);
+    CHECK(table.find("| apple | 1 | " + std::to_string(t.candidates) + " | ") != std::string::npos);
+    MESSAGE(table);
+  }
+}

@@ -3,6 +3,7 @@
 // analytic box to rounding; the judge's penetration depth is known in closed form when a box
 // sits on the palm capsule's axis. And the planner's object ellipsoid, completed from a single
 // view, against the sphere it saw.
+#include <trigrasp/eval/harness.hpp>
 #include <trigrasp/eval/mesh_judge.hpp>
 #include <trigrasp/sensor/mesh_view.hpp>
 #include <trigrasp/normals.hpp>
@@ -255,4 +256,25 @@ TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on 
     CHECK(median[1] < (is_can ? 0.0025 : 0.0015));
     if (is_can) CHECK(median[1] < 0.6 * median[0]);
   }
+}
+
+TEST_CASE("the harness uniform triplet rank lies between 0 and 1, is the same for the same area, and is evenly spread over areas") {
+  const eval::UniformTripletRank rank;
+  std::array<int, 10> bins{};
+  for (int i = 0; i < 5000; ++i) {
+    const double area = 1e-5 + 2e-3 * i / 5000.0;  // m^2, the iCub's range of triangles
+    const double r = rank(area);
+    REQUIRE(r >= 0.0);
+    REQUIRE(r < 1.0);
+    CHECK(rank(area) == r);
+    ++bins[static_cast<std::size_t>(10.0 * r)];
+  }
+  for (int b : bins) CHECK(std::abs(b - 500) < 75);  // a uniform sample's bins: 500 +- 22 (1 sigma)
+  // As a size cost with no shape cost, the objective keeps force closure and the spacing as
+  // constraints: the rank only orders the feasible triplets.
+  GraspObjective<eval::UniformTripletRank, eval::NoShapeCost> objective;
+  const Triplet antipodal{{{{0.03, 0, 0}, {1, 0, 0}}, {{-0.03, 0.005, 0}, {-1, 0, 0}}, {{-0.03, -0.02, 0.01}, {-1, 0, 0}}}};
+  const TripletEvaluation e = objective.evaluate(antipodal);
+  CHECK(e.feasible() == is_force_closure(antipodal, objective.mu));
+  if (e.feasible()) CHECK(e.cost == doctest::Approx(rank(triangle_area(antipodal))));
 }

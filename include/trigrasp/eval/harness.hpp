@@ -10,12 +10,14 @@
 #pragma once
 
 #include "../pipeline.hpp"
+#include "../search/search.hpp"
 #include "../sensor/mesh_view.hpp"
 #include "mesh_judge.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -25,6 +27,7 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 namespace trigrasp::eval {
@@ -35,6 +38,15 @@ struct HarnessOptions {
   double mu = 0.6;                ///< friction, for the planner and the judge
   PlanOptions plan{};             ///< viewpoint, mu and seed are set per trial
   JudgeOptions judge{};           ///< mu is set from `mu`
+  /// Judge every grasp the planner solved (hand IK success, arm reaching), not only the best:
+  /// how many trials had a passing grasp among its candidates says how far a better choice
+  /// among them could go (candidate_table).
+  bool judge_candidates = false;
+  /// Plan on uniformly drawn feasible triplets instead of the swarm's best: RandomSearch, each
+  /// feasible triplet ranked by a hash of its area (UniformTripletRank), with a tenth of the
+  /// budget for the search. With judge_candidates and reserve triplets, this asks whether any
+  /// triplet of the view lets the hand stay clear, whatever the search's costs prefer.
+  bool random_triplets = false;
   sensor::NoiseModel noise = [] {
     sensor::NoiseModel n;
     n.disparity_sigma_px = 0.3;  // as the shared views were made
@@ -63,6 +75,23 @@ struct Trial {
   double planner_intrusion = 0.0;
   bool planner_clear = true;       ///< the planner counted the chosen grasp clear
   Judgement judgement;
+  /// With HarnessOptions::judge_candidates: the planner's grasps whose hand IK succeeded and
+  /// whose arm reaches, how many of them it counted clear, and how many pass on the mesh (all,
+  /// and the clear ones).
+  int candidates = 0, candidates_clear = 0, candidates_passing = 0, clear_candidates_passing = 0;
+};
+
+/// A pseudo-random rank for a feasible triplet, the same for the same triangle (a hash of its
+/// area, m^2, in [0, 1)): as a GraspObjective's size cost, with NoShapeCost, the searches keep
+/// a uniform sample of the feasible triplets (HarnessOptions::random_triplets).
+struct UniformTripletRank {
+  double operator()(double area) const {
+    const double x = area * 1e9 * 0.6180339887498949;
+    return x - std::floor(x);
+  }
+};
+struct NoShapeCost {
+  double operator()(const Triplet&, double, int) const { return 0.0; }
 };
 
 namespace detail {
@@ -139,7 +168,12 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       po.mu = options.mu;
       po.seed = t.seed;
       const auto t0 = std::chrono::steady_clock::now();
-      const PlanResult r = view.points.size() >= 3 ? plan_with(view.points, po, manipulators) : PlanResult{};
+      if (options.random_triplets) po.search_fraction = 0.1;
+      PlanResult r;
+      if (view.points.size() >= 3) {
+        r = options.random_triplets ? plan_with<RandomSearch, UniformTripletRank, NoShapeCost>(view.points, po, manipulators)
+                                    : plan_with(view.points, po, manipulators);
+      }
       t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       for (const auto& sr : r.searches) t.search_found = t.search_found || sr.found();
       t.planned = r.found();
@@ -163,6 +197,16 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       jo.arm = po.arm_ik;
       detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
+      for (const Grasp& c : r.grasps) {
+        if (!options.judge_candidates || !c.hand_ik_success || !c.reachable) continue;
+        bool passes = false;
+        detail::with_manipulator(manipulators, c.manipulator, [&](const auto& m) { passes = judge(c, m, truth, jo).success(); });
+        const bool clear = c.intrusion <= po.max_intrusion;
+        ++t.candidates;
+        t.candidates_clear += clear;
+        t.candidates_passing += passes;
+        t.clear_candidates_passing += clear && passes;
+      }
       t.failure = t.success ? "" : "judged on the mesh: " + t.judgement.failure();
       t.failure_kind = t.success ? "" : "judged on the mesh: " + t.judgement.failure_kind();
       trials.push_back(t);
@@ -171,27 +215,39 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
   return trials;
 }
 
+namespace detail {
+/// A table's rows: each object's trials, in the order of its first trial, then all of them as
+/// "**overall**".
+inline std::vector<std::pair<std::string, std::vector<const Trial*>>> table_rows(const std::vector<Trial>& trials) {
+  std::vector<std::pair<std::string, std::vector<const Trial*>>> rows;
+  for (const auto& t : trials) {
+    auto row = std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.first == t.object; });
+    if (row == rows.end()) row = rows.insert(rows.end(), {t.object, {}});
+    row->second.push_back(&t);
+  }
+  std::vector<const Trial*> all;
+  for (const auto& t : trials) all.push_back(&t);
+  rows.emplace_back("**overall**", std::move(all));
+  return rows;
+}
+}  // namespace detail
+
 /// A Markdown table, one row per object and one overall: trials, views with a force-closure
 /// triplet, shapes chosen, hand IK distance and angle, planner failures, how many planned grasps
 /// pass each judged criterion (pads on the surface, no penetration, force closure on the mesh),
 /// success rate, median time.
 inline std::string markdown_table(const std::vector<Trial>& trials) {
-  std::vector<std::string> objects;
-  for (const auto& t : trials) {
-    if (std::find(objects.begin(), objects.end(), t.object) == objects.end()) objects.push_back(t.object);
-  }
-  objects.push_back("**overall**");
   std::string out =
       "| object | trials | FC triplet found | shapes chosen (0/1/2/3) | IK distance (mm) | IK angle (rad) | planner failures | "
       "pads on surface | no penetration | FC on mesh | success | median plan (ms) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   char line[512];
-  for (const auto& name : objects) {
+  for (const auto& [name, row] : detail::table_rows(trials)) {
     int n = 0, fc = 0, planned = 0, ok = 0, pads = 0, clear = 0, closure = 0;
     int shapes[4] = {0, 0, 0, 0};
     double distance = 0.0, angle = 0.0;
     std::vector<double> ms;
-    for (const auto& t : trials) {
-      if (name != "**overall**" && t.object != name) continue;
+    for (const Trial* trial : row) {
+      const Trial& t = *trial;
       ++n;
       fc += t.search_found;
       planned += t.planned;
@@ -211,6 +267,35 @@ inline std::string markdown_table(const std::vector<Trial>& trials) {
     std::snprintf(line, sizeof line, "| %s | %d | %d | %d/%d/%d/%d | %.3f | %.2f | %d | %d | %d | %d | %d of %d (%.0f%%) | %.1f |\n",
                   name.c_str(), n, fc, shapes[0], shapes[1], shapes[2], shapes[3], planned ? 1e3 * distance / planned : 0.0,
                   planned ? angle / planned : 0.0, n - planned, pads, clear, closure, ok, n, n ? 100.0 * ok / n : 0.0, median);
+    out += line;
+  }
+  return out;
+}
+
+/// With HarnessOptions::judge_candidates, one row per object and one overall: the planner's
+/// usable grasps (hand IK success, arm reaching) over all trials, how many it counted clear and
+/// how many pass on the mesh; then the trials where the best passed, where some candidate passed
+/// (the most a better choice among the candidates could reach), and where a clear one did.
+inline std::string candidate_table(const std::vector<Trial>& trials) {
+  std::string out =
+      "| object | trials | usable candidates | counted clear | pass on the mesh | clear and pass | best passes | some candidate passes | "
+      "some clear candidate passes |\n|---|---|---|---|---|---|---|---|---|\n";
+  char line[512];
+  for (const auto& [name, row] : detail::table_rows(trials)) {
+    int n = 0, c = 0, clear = 0, pass = 0, clear_pass = 0, best = 0, some = 0, some_clear = 0;
+    for (const Trial* trial : row) {
+      const Trial& t = *trial;
+      ++n;
+      c += t.candidates;
+      clear += t.candidates_clear;
+      pass += t.candidates_passing;
+      clear_pass += t.clear_candidates_passing;
+      best += t.success;
+      some += t.candidates_passing > 0;
+      some_clear += t.clear_candidates_passing > 0;
+    }
+    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d | %d |\n", name.c_str(), n, c, clear, pass, clear_pass, best, some,
+                  some_clear);
     out += line;
   }
   return out;
