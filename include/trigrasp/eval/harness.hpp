@@ -45,7 +45,9 @@ struct HarnessOptions {
   /// Plan on uniformly drawn feasible triplets instead of the swarm's best: RandomSearch, each
   /// feasible triplet ranked by a hash of its area (UniformTripletRank), with a tenth of the
   /// budget for the search. With judge_candidates and reserve triplets, this asks whether any
-  /// triplet of the view lets the hand stay clear, whatever the search's costs prefer.
+  /// triplet of the view lets the hand stay clear, whatever the search's costs prefer. Not
+  /// repeatable exactly: RandomSearch draws until its deadline, so which triplets rank first
+  /// depends on how many it drew.
   bool random_triplets = false;
   sensor::NoiseModel noise = [] {
     sensor::NoiseModel n;
@@ -167,8 +169,8 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       po.viewpoint = camera.position;
       po.mu = options.mu;
       po.seed = t.seed;
-      const auto t0 = std::chrono::steady_clock::now();
       if (options.random_triplets) po.search_fraction = 0.1;
+      const auto t0 = std::chrono::steady_clock::now();
       PlanResult r;
       if (view.points.size() >= 3) {
         r = options.random_triplets ? plan_with<RandomSearch, UniformTripletRank, NoShapeCost>(view.points, po, manipulators)
@@ -187,7 +189,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       const Grasp& g = r.best();
       t.shape = g.shape;
       t.planner_intrusion = g.intrusion;
-      t.planner_clear = g.intrusion <= po.max_intrusion;
+      t.planner_clear = g.clear;
       for (int f = 0; f < 3; ++f) {
         t.mean_distance += g.position_error[static_cast<std::size_t>(f)] / 3.0;
         t.mean_angle += g.force_normal_angle[static_cast<std::size_t>(f)] / 3.0;
@@ -197,15 +199,16 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       jo.arm = po.arm_ik;
       detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
-      for (const Grasp& c : r.grasps) {
-        if (!options.judge_candidates || !c.hand_ik_success || !c.reachable) continue;
-        bool passes = false;
-        detail::with_manipulator(manipulators, c.manipulator, [&](const auto& m) { passes = judge(c, m, truth, jo).success(); });
-        const bool clear = c.intrusion <= po.max_intrusion;
+      // The best grasp, r.grasps' first, is judged already.
+      for (std::size_t i = 0; options.judge_candidates && i < r.grasps.size(); ++i) {
+        const Grasp& c = r.grasps[i];
+        if (!c.hand_ik_success || !c.reachable) continue;
+        bool passes = t.success;
+        if (i > 0) detail::with_manipulator(manipulators, c.manipulator, [&](const auto& m) { passes = judge(c, m, truth, jo).success(); });
         ++t.candidates;
-        t.candidates_clear += clear;
+        t.candidates_clear += c.clear;
         t.candidates_passing += passes;
-        t.clear_candidates_passing += clear && passes;
+        t.clear_candidates_passing += c.clear && passes;
       }
       t.failure = t.success ? "" : "judged on the mesh: " + t.judgement.failure();
       t.failure_kind = t.success ? "" : "judged on the mesh: " + t.judgement.failure_kind();
