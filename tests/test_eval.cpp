@@ -103,6 +103,39 @@ TEST_CASE("mesh distances and inside tests are exact on a box mesh") {
   CHECK(near.distance == doctest::Approx(0.005));
 }
 
+TEST_CASE("a round pad's contact normal on a box mesh is the distance's gradient, on faces, edges and corners") {
+  const Eigen::Vector3d h(0.03, 0.02, 0.04);
+  const Mesh m = box_mesh(h);
+  Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+  pose.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d(-1, 2, 1).normalized()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(-0.2, 0.1, 0.05);
+  const eval::MeshDistance mesh(m.vertices, m.triangles, pose);
+  Rng rng(11);
+  int off_faces = 0;
+  for (int k = 0; k < 1000; ++k) {
+    // Pad centres 1.5-11.5 mm outside the box (the judge's pad band), anywhere round it.
+    const Eigen::Vector3d local(rng.uniform(-0.045, 0.045), rng.uniform(-0.035, 0.035), rng.uniform(-0.055, 0.055));
+    const double d = box_sdf(local, h);
+    if (d < 0.0015 || d > 0.0115) continue;
+    // The analytic gradient by central differences, in the box's frame.
+    Eigen::Vector3d grad;
+    for (int a = 0; a < 3; ++a) {
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(a) * 1e-6;
+      grad[a] = (box_sdf(local + e, h) - box_sdf(local - e, h)) / 2e-6;
+    }
+    const Eigen::Vector3d p = pose * local;
+    const auto near = mesh.nearest(p);
+    const Eigen::Vector3d n = eval::MeshDistance::contact_normal(p, near, mesh.inside(p));
+    CHECK((n - pose.linear() * grad.normalized()).norm() < 1e-6);
+    // Beyond an edge or a corner the nearest triangle's own normal is a face's, not this one.
+    if ((local.cwiseAbs() - h).cwiseMax(0.0).count() >= 2) {
+      ++off_faces;
+      CHECK((near.normal - n).norm() > 1e-3);
+    }
+  }
+  CHECK(off_faces > 50);  // edges and corners were tried
+}
+
 TEST_CASE("the judge measures a capsule's penetration in closed form and flags pads off the surface") {
   // A small box centred on the palm capsule's midpoint, the hand at rest: the capsule's axis
   // passes through the box's centre, 10 mm inside, so the palm goes r + 10 mm deep.

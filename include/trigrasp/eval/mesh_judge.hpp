@@ -10,7 +10,9 @@
 //   - no capsule of the palm or the phalanges may go into the mesh deeper than
 //     `max_penetration` (2 mm); the distal capsules end at the pads, which touch by design;
 //   - the grasp must be force closure with the mesh's own normals at the actual contacts (the
-//     mesh points nearest the pad centres);
+//     mesh points nearest the pad centres): the direction from that point to the pad centre,
+//     which is the face's normal on a face and, on an edge or a vertex of the mesh, the normal
+//     the round pad actually pushes along (the nearest triangle's would be one face's of two);
 //   - hand and arm joints within their limits, the arm reaching the palm pose within the
 //     planner's tolerances, and its Jacobian not singular (sqrt(det(J J^T)) above
 //     `min_manipulability`).
@@ -88,6 +90,16 @@ class MeshDistance {
     }
     best.distance = std::sqrt(best2);
     return best;
+  }
+
+  /// The outward normal at the contact of a sphere centred at `p` (outside) with the mesh: the
+  /// direction from the nearest point to p, the gradient of the distance. On a face it is the
+  /// face's normal; on an edge or a vertex, where the nearest triangle's normal is one of several,
+  /// it is the one the sphere actually pushes along. `near` is nearest(p); for p on or inside the
+  /// surface the nearest triangle's normal is returned.
+  static Eigen::Vector3d contact_normal(const Eigen::Vector3d& p, const Nearest& near, bool p_inside) {
+    if (p_inside || near.distance < 1e-9) return near.normal;
+    return (p - near.point) / near.distance;
   }
 
   /// True when p is inside the closed mesh: the majority of three ray-parity votes (rays along
@@ -175,7 +187,7 @@ struct Judgement {
   bool pads_on_surface = false, no_penetration = false, force_closure = false, joint_limits = false, arm_reaches = false,
        not_singular = false;
   std::array<double, 3> pad_gap{};          ///< metres: pad centre to surface, less the fingertip radius
-  std::array<Contact, 3> actual_contacts{};  ///< the mesh points nearest the pads, with the mesh normals
+  std::array<Contact, 3> actual_contacts{};  ///< the mesh points nearest the pads, with the contact normals there
   double worst_penetration = 0.0;           ///< metres, of any capsule
   std::string deepest_part;                 ///< the capsule that went deepest
   double manipulability = 0.0;              ///< sqrt(det(J J^T)) at the returned arm joints (1 without an arm)
@@ -243,7 +255,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
     const bool outside = !mesh.inside(centre);
     j.pad_gap[f] = (outside ? near.distance : -near.distance) - hand.fingertip_radius();
     j.pads_on_surface = j.pads_on_surface && outside && std::abs(j.pad_gap[f]) <= o.pad_tolerance;
-    actual[f] = Contact{near.point, near.normal};
+    actual[f] = Contact{near.point, MeshDistance::contact_normal(centre, near, !outside)};
   }
   j.actual_contacts = actual;
   j.force_closure = is_force_closure(actual, o.mu);
