@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--candidates")) options.judge_candidates = true;
+    else if (!std::strcmp(argv[i], "--no-mirror-check")) options.plan.check_mirrors = false;
+    else if (!std::strcmp(argv[i], "--min-possible-mirrors") && i + 1 < argc) options.plan.min_possible_mirrors = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--random-triplets")) options.random_triplets = true;
     else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up = Eigen::Vector3d::Zero();
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));

@@ -249,6 +249,51 @@ TEST_CASE("view symmetry: the half turn about a vertical axis keeps heights and 
   CHECK((half_turn.mirror_direction(n) - Eigen::Vector3d(-n.x(), -n.y(), n.z())).norm() < 1e-12);
 }
 
+TEST_CASE("the view's depth image allows a sphere's hidden back and rules out points in front of it or off its silhouette") {
+  const Eigen::Vector3d centre(-0.3, 0.02, -0.05);
+  const double radius = 0.04;
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;  // as in the shared views
+  noise.max_incidence = 1.4;       // and pixels dropped at grazing angles
+  const sensor::View view = sensor::render({sensor::Sphere{centre, radius}}, camera, noise, 3);
+  REQUIRE(view.points.size() > 500);
+  const Eigen::Vector3d toward = (centre - camera.position).normalized();
+  const detail::ViewDepth depth(view.points, camera.position, toward, 0.005);
+  Rng rng(9);
+  int back = 0, back_allowed = 0, front = 0, front_allowed = 0, off = 0, off_allowed = 0;
+  for (int k = 0; k < 3000; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Eigen::Vector3d p = centre + radius * u;
+    // Seen or hidden by the sphere itself, the camera being near; away from the silhouette's
+    // rim, where the view's own pixels thin out.
+    const Eigen::Vector3d to_camera = (camera.position - p).normalized();
+    const double facing = u.dot(to_camera);
+    if (facing < -0.3) {  // on the hidden back: behind the seen surface
+      ++back;
+      back_allowed += depth.could_be_hidden(p, 0.01);
+    } else if (facing > 0.6) {
+      // 25 mm nearer the camera on its line of sight: in the free space before the seen
+      // surface (the depth image takes the nearest range of 3 x 3 cells, 7.5 mm on each side,
+      // which on a surface this steep is up to 10 mm nearer: with the 10 mm tolerance, 5 to spare).
+      ++front;
+      front_allowed += depth.could_be_hidden(p + 0.025 * to_camera, 0.01);
+    }
+    // Beside the sphere, 1.5 radii off the line of sight: the sensor would have seen it.
+    const Eigen::Vector3d side = (u - u.dot(toward) * toward).normalized();
+    if (side.allFinite()) {
+      ++off;
+      off_allowed += depth.could_be_hidden(centre + 1.5 * radius * side, 0.01);
+    }
+  }
+  REQUIRE(back > 500);
+  REQUIRE(front > 500);
+  CHECK(back_allowed == back);
+  CHECK(front_allowed == 0);
+  CHECK(off_allowed == 0);
+  CHECK(off > 500);
+}
+
 // The completion judged against the analytic shapes it stands for: every seen point's mirror
 // should lie on the hidden side of the true surface.
 TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on the true surfaces, closer with the vertical axis") {

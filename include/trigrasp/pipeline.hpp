@@ -46,11 +46,14 @@
 #include "search/shapes.hpp"
 
 #include <chrono>
+#include <cstdint>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <span>
 #include <tuple>
+#include <unordered_map>
 
 namespace trigrasp {
 
@@ -146,6 +149,14 @@ struct PlanOptions {
   /// from 0 to 5 of 24), at twice the planning time; a mug's mirrored handle misleads it
   /// (trigrasp_eval --hidden).
   bool hidden_contacts = false;
+  /// Check each mirrored contact against the view's depth image (ViewDepth): a mirror the view
+  /// contradicts, more than voxel_leaf in front of the surface seen in its direction or off the
+  /// object's silhouette, is left out of the hidden contacts and the clearance surface.
+  bool check_mirrors = true;
+  /// The hidden contacts are used only when at least this fraction of the mirrors is possible:
+  /// below it the symmetry itself is wrong (a mug's handle, a lying banana), and even the
+  /// possible mirrors are far from the true back.
+  double min_possible_mirrors = 0.8;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -186,6 +197,8 @@ struct PlanOptions {
     for (int s : shapes) {
       if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
     }
+    if (!(min_possible_mirrors >= 0.0 && min_possible_mirrors <= 1.0))
+      detail::throw_invalid(w, "min_possible_mirrors", min_possible_mirrors, "must be in [0, 1]");
     if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
     if (reserve_triplets_per_shape > 100) detail::throw_invalid(w, "reserve_triplets_per_shape", reserve_triplets_per_shape, "must be at most 100");
     detail::require_positive(w, "time_budget", time_budget);
@@ -268,6 +281,9 @@ struct PlanResult {
   std::size_t thinning_step = 1;             ///< the front end read every k-th point (PlanOptions::thinning_step)
   std::size_t finite_points = 0, sampled_points = 0, contacts = 0;  ///< among the points read
   std::vector<SearchResult> searches;        ///< one per desired shape
+  /// Of the contacts' mirrors (hidden back), how many the view allows (PlanOptions::check_mirrors);
+  /// both 0 when no mirror was made.
+  std::size_t mirrors = 0, possible_mirrors = 0;
 
   bool found() const { return !grasps.empty() && grasps.front().usable(); }
   const Grasp& best() const { return grasps.front(); }
@@ -292,12 +308,76 @@ struct ViewSymmetry {
   Eigen::Vector3d mirror(const Eigen::Vector3d& p) const { return centre + mirror_direction(p - centre); }
 };
 
+/// The view as the sensor saw it: for each direction from the viewpoint (cells of `cell` metres
+/// at the view's mean range), the nearest range seen. It tells a point that could lie on the
+/// object's hidden side (behind the seen surface) from one the view contradicts: in front of
+/// the surface the sensor saw (free space), or off the object's silhouette, where the sensor
+/// would have seen it. A mirror of the view that puts many points there is the wrong mirror.
+class ViewDepth {
+ public:
+  ViewDepth() = default;
+  /// `points`, `viewpoint` in one frame (root); `toward` the unit direction the sensor looks.
+  ViewDepth(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& viewpoint, const Eigen::Vector3d& toward, double cell)
+      : viewpoint_(viewpoint), toward_(toward), across_(toward.unitOrthogonal()), up_(toward.cross(across_)) {
+    if (points.empty() || !(cell > 0.0)) return;
+    double range = 0.0;
+    for (const auto& p : points) range += (p - viewpoint).norm();
+    range /= static_cast<double>(points.size());
+    angle_ = cell / std::max(range, 1e-6);
+    for (const auto& p : points) {
+      const auto key = cell_of(p);
+      if (!key) continue;
+      const double r = (p - viewpoint).norm();
+      const auto [it, added] = nearest_.try_emplace(*key, r);
+      if (!added) it->second = std::min(it->second, r);
+    }
+  }
+
+  bool empty() const { return nearest_.empty(); }
+
+  /// True unless the view contradicts a surface point at p: p more than `tolerance` (metres) in
+  /// front of the nearest surface seen around its direction (the cell and its 8 neighbours, so
+  /// that a gap of a pixel or two is not read as the silhouette; on a steep surface this widens
+  /// the band by the slope times a cell), or no surface seen there at all.
+  bool could_be_hidden(const Eigen::Vector3d& p, double tolerance) const {
+    const auto key = cell_of(p);
+    if (!key) return false;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (std::int64_t da = -1; da <= 1; ++da) {
+      for (std::int64_t db = -1; db <= 1; ++db) {
+        const auto it = nearest_.find(*key + da * kStride + db);
+        if (it != nearest_.end()) nearest = std::min(nearest, it->second);
+      }
+    }
+    return std::isfinite(nearest) && (p - viewpoint_).norm() >= nearest - tolerance;
+  }
+
+ private:
+  static constexpr std::int64_t kStride = std::int64_t{1} << 32;
+  // The cell of p's direction (tangent coordinates over the viewing direction); none behind the sensor.
+  std::optional<std::int64_t> cell_of(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - viewpoint_;
+    const double ahead = d.dot(toward_);
+    if (!(ahead > 1e-9) || !(angle_ > 0.0)) return std::nullopt;
+    const double a = std::floor(d.dot(across_) / ahead / angle_), b = std::floor(d.dot(up_) / ahead / angle_);
+    if (std::abs(a) > 1e9 || std::abs(b) > 1e9) return std::nullopt;
+    return static_cast<std::int64_t>(a) * kStride + static_cast<std::int64_t>(b);
+  }
+
+  Eigen::Vector3d viewpoint_ = Eigen::Vector3d::Zero(), toward_ = Eigen::Vector3d::UnitZ(), across_ = Eigen::Vector3d::UnitX(),
+                  up_ = Eigen::Vector3d::UnitY();
+  double angle_ = 0.0;
+  std::unordered_map<std::int64_t, double> nearest_;
+};
+
 /// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
-/// (the clearance's SurfaceModel, PlanOptions::hidden_contacts), and the ellipsoid of the view
-/// and its point reflection (their mean and covariance), which the ranking keeps the palm out of.
+/// (the clearance's SurfaceModel, PlanOptions::hidden_contacts), the ellipsoid of the view and
+/// its point reflection (their mean and covariance), which the ranking keeps the palm out of,
+/// and the view's depth image, against which a mirrored point is checked.
 struct CompletedView {
   ViewSymmetry symmetry;
   Ellipsoid ellipsoid;
+  ViewDepth depth;
 };
 
 /// Completes a single view (paper: the view shows only the object's front; a palm kept outside
@@ -330,7 +410,8 @@ struct CompletedView {
 /// mesh (mean of the views' medians) by point reflection, 0.9 mm by the half turn.
 template <class Cloud>
 CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
-                            std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero()) {
+                            std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
+                            double depth_cell = 0.0) {
   std::vector<Eigen::Vector3d> points;
   const std::size_t size = cloud_size(cloud);
   points.reserve(size);
@@ -389,6 +470,7 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
     out.symmetry.centre = fit_centre(true, 0.005);
     out.symmetry.centre += u * u.dot(mean - out.symmetry.centre);  // the height does not matter: the view's
   }
+  if (depth_cell > 0.0) out.depth = ViewDepth(points, viewpoint_root, view, depth_cell);
   return out;
 }
 
@@ -503,25 +585,40 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
 
   // The view completed by symmetry: the ranking's ellipsoid, and each contact's mirror on the
   // hidden back (for the clearance's surface and the hidden contacts).
-  const detail::CompletedView completed = detail::complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
-                                                                 std::span<const Contact>(contacts.contacts()), options.up);
   const bool clearance_surface = options.hand_ik.phalanx_clearance && options.clearance_surface;
+  // The depth image (cells of half a voxel) only when mirrors are made and checked.
+  const double depth_cell = (clearance_surface || options.hidden_contacts) && options.check_mirrors ? 0.5 * options.voxel_leaf : 0.0;
+  const detail::CompletedView completed = detail::complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
+                                                                 std::span<const Contact>(contacts.contacts()), options.up, depth_cell);
   std::vector<Contact> mirrors;
+  // Whether the view leaves room for each mirror (ViewDepth): one in front of the seen surface
+  // or off the silhouette is not the object's back, and is left out of the hidden contacts and
+  // the clearance surface.
+  std::vector<char> mirror_possible;
+  std::size_t possible_mirrors = 0;
   if (clearance_surface || options.hidden_contacts) {
     mirrors.reserve(contacts.size());
-    for (const Contact& c : contacts.contacts())
+    for (const Contact& c : contacts.contacts()) {
       mirrors.push_back({completed.symmetry.mirror(c.position), completed.symmetry.mirror_direction(c.normal)});
+      const bool possible = !options.check_mirrors || completed.depth.could_be_hidden(mirrors.back().position, options.voxel_leaf);
+      mirror_possible.push_back(possible);
+      possible_mirrors += possible;
+    }
   }
+  const bool trust_mirror = static_cast<double>(possible_mirrors) >= options.min_possible_mirrors * static_cast<double>(mirrors.size());
+  result.mirrors = mirrors.size();
+  result.possible_mirrors = possible_mirrors;
   // With hidden_contacts, the contacts and then their mirrors; a mirror within 3/4 of a voxel of
   // a seen contact shows nothing new and is left out.
   std::optional<ContactSet> with_hidden;
-  if (options.hidden_contacts) {
+  if (options.hidden_contacts && trust_mirror) {
     std::vector<Contact> all = contacts.contacts();
     std::vector<PointIndex> index_all;
     for (std::size_t k = 0; k < contacts.size(); ++k) index_all.push_back(contacts.cloud_index(k));
     const double too_close2 = 0.75 * 0.75 * options.voxel_leaf * options.voxel_leaf;
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       const Contact& m = mirrors[k];
+      if (!mirror_possible[k]) continue;
       if ((contacts[contacts.nearest(m.position)].position - m.position).squaredNorm() < too_close2) continue;
       all.push_back(m);
       index_all.push_back(contacts.cloud_index(k));
@@ -599,6 +696,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   if (candidates.empty()) {
     std::string why = "no force-closure triplet within the hand's spacing:";
     for (const auto& r : result.searches) why += " shape " + std::to_string(r.desired_shape) + ": " + r.reason() + ";";
+    if (options.hidden_contacts && !trust_mirror) {
+      why += " no hidden contacts: the view allows only " + std::to_string(possible_mirrors) + " of the " + std::to_string(mirrors.size()) +
+             " mirrored contacts (the object is not symmetric about a vertical axis; PlanOptions::min_possible_mirrors);";
+    }
     return finish(PlanStage::Search, why);
   }
 
@@ -613,6 +714,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       points.push_back(contacts[k].position);
       normals.push_back(contacts[k].normal);
+      if (!mirror_possible[k]) continue;
       points.push_back(mirrors[k].position);
       normals.push_back(mirrors[k].normal);
     }
