@@ -56,6 +56,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--candidates")) options.judge_candidates = true;
+    else if (!std::strcmp(argv[i], "--ik-starts") && i + 1 < argc) options.plan.hand_ik.starts = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--min-passes") && i + 1 < argc) options.plan.hand_ik.min_passes = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screening-starts") && i + 1 < argc) options.plan.hand_ik.screening_starts = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screened-keep") && i + 1 < argc) options.plan.hand_ik.screened_keep = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-mirror-check")) options.plan.check_mirrors = false;
     else if (!std::strcmp(argv[i], "--min-possible-mirrors") && i + 1 < argc) options.plan.min_possible_mirrors = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--random-triplets")) options.random_triplets = true;

@@ -88,6 +88,47 @@ TEST_CASE("spacing limits and the objective d + w s under force closure") {
   CHECK_THROWS_AS(objective.validate(), std::invalid_argument);
 }
 
+TEST_CASE("normal_error: a robust triplet stays force closure with every normal tilted that far, a fragile one pays the penalty") {
+  GraspObjective<> objective;
+  objective.mu = 0.6;
+  objective.normal_error = 0.08;
+  Rng rng(21);
+  // Each normal turned by exactly `angle` about a random axis across it.
+  auto tilted = [&](Triplet t, double angle) {
+    for (auto& c : t) {
+      const Eigen::Vector3d axis = c.normal.cross(test::random_unit(rng)).normalized();
+      c.normal = Eigen::AngleAxisd(angle, axis) * c.normal;
+    }
+    return t;
+  };
+  int robust = 0, fragile = 0, fragile_broken = 0;
+  for (int k = 0; k < 4000; ++k) {
+    const Triplet t = {test::sphere_contact(rng, 0.03), test::sphere_contact(rng, 0.03), test::sphere_contact(rng, 0.03)};
+    const auto e = objective.evaluate(t);
+    if (!e.feasible()) continue;
+    const double base = e.size_cost + objective.weight * e.shape_cost;
+    if (e.robust) {
+      ++robust;
+      CHECK(e.cost == doctest::Approx(base));
+      bool all = true;
+      for (int s = 0; s < 20; ++s) all = all && is_force_closure(tilted(t, objective.normal_error), objective.mu);
+      CHECK(all);
+    } else {
+      ++fragile;
+      CHECK(e.cost == doctest::Approx(base + objective.fragile_penalty));
+      bool all = true;
+      for (int s = 0; s < 20; ++s) all = all && is_force_closure(tilted(t, objective.normal_error), objective.mu);
+      fragile_broken += !all;
+    }
+  }
+  MESSAGE(robust << " robust and " << fragile << " fragile feasible triplets, " << fragile_broken << " of these broken by some tilt");
+  REQUIRE(robust > 50);
+  REQUIRE(fragile > 50);
+  CHECK(fragile_broken > fragile / 4);  // the tilts do break what the narrowed cones leave out
+  objective.normal_error = std::atan(objective.mu);
+  CHECK_THROWS_WITH_AS(objective.validate(), doctest::Contains("normal_error"), std::invalid_argument);
+}
+
 // A user's own policy: any callable of the right shape.
 struct FlatSizeCost {
   double operator()(double) const { return 1.0; }

@@ -294,6 +294,7 @@ TEST_CASE("plan: require_clear refuses the grasps that go into the object, and s
   const auto view = view_of(sphere.shape);
   PlanOptions o = options_for(sphere);
   o.triplets_per_shape = 2;
+  o.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
   o.time_budget = 30.0;  // generous: sanitizer builds are slow, and the verdicts must not hang on time
   o.hand_ik.time_budget = 30.0;
   o.arm_ik.time_budget = 30.0;
@@ -462,6 +463,7 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
       const auto view = view_of(scene.shape, place);
       PlanOptions o = options_for(scene, place);
       o.hand_ik.phalanx_clearance = true;
+      o.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
       o.time_budget = 30.0;  // no deadline may decide anything here (a sanitizer build is 10x slower)
       o.hand_ik.time_budget = 30.0;
       o.arm_ik.time_budget = 30.0;

@@ -26,6 +26,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <concepts>
 #include <utility>
 #include <cstdint>
@@ -137,11 +138,13 @@ inline const char* to_string(TripletVerdict v) {
 
 struct TripletEvaluation {
   TripletVerdict verdict = TripletVerdict::InvalidInput;
-  double cost = std::numeric_limits<double>::infinity();  ///< d + w s; +inf unless feasible
+  double cost = std::numeric_limits<double>::infinity();  ///< d + w s (+ the fragile penalty); +inf unless feasible
   double size_cost = 0.0;                                 ///< d(T)
   double shape_cost = 0.0;                                ///< s(T), radians
   double area = 0.0;                                      ///< m^2
   int shape = 0;                                          ///< c(T), counter-overlapping pairs
+  /// Feasible and still force closure with cones narrowed by GraspObjective::normal_error
+  bool robust = false;
   bool feasible() const { return verdict == TripletVerdict::Feasible; }
 };
 
@@ -154,10 +157,21 @@ struct GraspObjective {
   SizeCost size_cost{};
   ShapeCost shape_cost{};
   SpacingLimits spacing{};
+  /// radians: how far the contacts' normals may be from the true ones. A feasible triplet that
+  /// is not force closure with friction cones narrowed by this angle (half-angle atan(mu) - e;
+  /// one such cone about an estimate lies inside the true cone of any normal within e of it)
+  /// is fragile: it stays a candidate, so that an object with no robust triplet is still
+  /// grasped, but its cost gains `fragile_penalty`, which puts it after every robust one.
+  /// 0: no such test.
+  double normal_error = 0.0;
+  double fragile_penalty = 10.0;
 
   /// Throws std::invalid_argument naming the first bad parameter.
   void validate() const {
     detail::require_positive("GraspObjective", "mu", mu);
+    if (!(normal_error >= 0.0 && normal_error < std::atan(mu)))
+      detail::throw_invalid("GraspObjective", "normal_error", normal_error, "must be in [0, atan(mu)) radians");
+    detail::require_non_negative("GraspObjective", "fragile_penalty", fragile_penalty);
     detail::require_non_negative("GraspObjective", "weight", weight);
     if (desired_shape < 0 || desired_shape > 3) {
       detail::throw_invalid("GraspObjective", "desired_shape", desired_shape, "must be 0, 1, 2 or 3");
@@ -184,6 +198,8 @@ struct GraspObjective {
     e.size_cost = size_cost(e.area);
     e.shape_cost = shape_cost(t, mu, desired_shape);
     e.cost = e.size_cost + weight * e.shape_cost;
+    e.robust = normal_error <= 0.0 || is_force_closure(t, std::tan(std::atan(mu) - normal_error));
+    if (!e.robust) e.cost += fragile_penalty;
     return e;
   }
 
