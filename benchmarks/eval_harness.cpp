@@ -8,7 +8,9 @@
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
 //                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S] [--hand-budget S]
-//                                    [--candidates] [--random-triplets]
+//                                    [--candidates] [--random-triplets] [--normal-error E] [--no-mirror-check]
+//                                    [--min-possible-mirrors F] [--ik-starts N] [--min-passes N]
+//                                    [--screening-starts N] [--screened-keep N]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -27,6 +29,10 @@
 // passed (the most a better choice among them could reach); --random-triplets: uniformly drawn
 // feasible triplets instead of the swarm's (HarnessOptions::random_triplets; with --reserve R,
 // R + 1 per shape), to tell what the search costs choose from what the hand can take at all.
+// --normal-error: PlanOptions::normal_error (0.08 rad; 0: fragile triplets rank as robust ones);
+// --no-mirror-check, --min-possible-mirrors: PlanOptions::check_mirrors (on) and
+// min_possible_mirrors (0.8); --ik-starts, --min-passes, --screening-starts, --screened-keep: the
+// hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -60,6 +66,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--min-passes") && i + 1 < argc) options.plan.hand_ik.min_passes = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screening-starts") && i + 1 < argc) options.plan.hand_ik.screening_starts = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screened-keep") && i + 1 < argc) options.plan.hand_ik.screened_keep = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--normal-error") && i + 1 < argc) options.plan.normal_error = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-mirror-check")) options.plan.check_mirrors = false;
     else if (!std::strcmp(argv[i], "--min-possible-mirrors") && i + 1 < argc) options.plan.min_possible_mirrors = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--random-triplets")) options.random_triplets = true;

@@ -32,6 +32,8 @@ void print_help() {
       "  --hand H            icub (iKin's hands and v1 arms, both sides; default), icub-v2.5 (the\n"
       "                      iCub 2.5 URDF's hands and arms) or barrett (no arm model)\n"
       "  --mu M              friction coefficient (default 0.6)\n"
+      "  --normal-error E    radians the estimated normals may be off (default 0.08): triplets force\n"
+      "                      closure only with wider cones than atan(mu) - E rank after the others\n"
       "  --seed N            search seed (default 1); the same seed gives the same grasp\n"
       "  --budget S          wall-clock budget for the whole plan, seconds (default 1)\n"
       "  --leaf L            voxel leaf, metres (default 0.01)\n"
@@ -102,6 +104,8 @@ int main(int argc, char** argv) {
       if (hand != "icub" && hand != "icub-v2.5" && hand != "barrett") usage_error("--hand is icub, icub-v2.5 or barrett, not '" + hand + "'");
     } else if (a == "--mu") {
       options.mu = number(i, argc, argv, "--mu");
+    } else if (a == "--normal-error") {
+      options.normal_error = number(i, argc, argv, "--normal-error");
     } else if (a == "--area-fraction") {
       options.area_fraction = number(i, argc, argv, "--area-fraction");
     } else if (a == "--clearance") {

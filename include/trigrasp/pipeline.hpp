@@ -110,7 +110,8 @@ struct PlanOptions {
   /// side grasps need most of the cone) they are still the candidates. PCA normals of a noisy
   /// single view err by a few degrees, more near edges. 0.08 (4.6 degrees: mu 0.6 searched as
   /// 0.50 first): on the harness (trigrasp_eval --clearance --reserve 4 --hidden) the grasps not
-  /// force closure on the mesh fell from 12 to NN and the successes rose from 70 to NN of 144.
+  /// force closure on the mesh fell from 12 to 5 and the successes rose from 70 to 78 of 144
+  /// (0.05, 0.12, 0.16: 64, 79, 69); with the defaults from 15 to 25. 0: no such ranking.
   double normal_error = 0.08;
   double shape_weight = 1.0;                    ///< w in d + w s
   /// The hand-size cost d(T) favours triangles up to this fraction of the hand's largest
@@ -154,9 +155,9 @@ struct PlanOptions {
   /// triplets with a mirrored contact are solved. For an object the view cannot be grasped on
   /// alone (a box showing no two opposite faces). Off by default: on the harness it found
   /// grasps for all 24 gelatin-box trials (against 14) and judged on the meshes moved the
-  /// successes from 63 to 66 of 144 with phalanx clearance (14 to 16 without; the soup can's
-  /// from 0 to 5 of 24), at twice the planning time; a mug's mirrored handle misleads it
-  /// (trigrasp_eval --hidden).
+  /// successes from 73 to 78 of 144 with phalanx clearance and 4 reserve triplets (25 to 27
+  /// without; the soup can's from 1 to 6 of 24), at twice the planning time (trigrasp_eval
+  /// --hidden). Not used when the view contradicts the mirror (min_possible_mirrors): a mug's.
   bool hidden_contacts = false;
   /// Check each mirrored contact against the view's depth image (ViewDepth): a mirror the view
   /// contradicts, more than voxel_leaf in front of the surface seen in its direction or off the
@@ -183,14 +184,6 @@ struct PlanOptions {
   std::function<double(const Triplet&, double mu)> quality;
 
   /// k: the front end reads every k-th of `points` points (1: all of them).
-  /// radians: how far an estimated normal may be from the true one (GraspObjective::normal_error).
-  /// The search puts a triplet that is force closure only with cones wider than atan(mu) minus
-  /// this angle after every triplet that stays force closure with all its normals tilted by up
-  /// to this much; on an object with only such fragile triplets (a can seen from above, whose
-  /// side grasps need most of the cone) they are still the candidates. PCA normals of a noisy
-  /// single view err by a few degrees, more near edges. 0.08 (4.6 degrees: mu 0.6 searched as
-  /// 0.50 first): on the harness (trigrasp_eval --clearance --reserve 4 --hidden) the grasps not
-  /// force closure on the mesh fell from 12 to NN and the successes rose from 70 to NN of 144.
   std::size_t thinning_step(std::size_t points) const {
     if (front_end_points_per_second <= 0.0) return 1;
     const double allowed = std::max(static_cast<double>(min_front_end_points), front_end_points_per_second * time_budget);
