@@ -161,10 +161,10 @@ struct GraspObjective {
   /// is not force closure with friction cones narrowed by this angle (half-angle atan(mu) - e;
   /// one such cone about an estimate lies inside the true cone of any normal within e of it)
   /// is fragile: it stays a candidate, so that an object with no robust triplet is still
-  /// grasped, but its cost gains `fragile_penalty`, which puts it after every robust one.
+  /// grasped, but its cost gains `fragile_penalty`, which puts it after the robust ones.
   /// 0: no such test.
   double normal_error = 0.0;
-  double fragile_penalty = 10.0;
+  double fragile_penalty = 10.0;  ///< added to a fragile triplet's cost (>= 0): it ranks after the robust ones while d + w s stays below this
 
   /// Throws std::invalid_argument naming the first bad parameter.
   void validate() const {

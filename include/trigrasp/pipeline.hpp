@@ -345,8 +345,6 @@ class ViewDepth {
     }
   }
 
-  bool empty() const { return nearest_.empty(); }
-
   /// True unless the view contradicts a surface point at p: p more than `tolerance` (metres) in
   /// front of the nearest surface seen around its direction (the cell and its 8 neighbours, so
   /// that a gap of a pixel or two is not read as the silhouette; on a steep surface this widens
