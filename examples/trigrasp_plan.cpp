@@ -34,6 +34,9 @@ void print_help() {
       "  --mu M              friction coefficient (default 0.6)\n"
       "  --normal-error E    radians the estimated normals may be off (default 0.08): triplets force\n"
       "                      closure only with wider cones than atan(mu) - E rank after the others\n"
+      "  --pad-fit-tolerance T  metres (default 0.002): a sampled point is no contact when a fingertip\n"
+      "                      pad resting on it along its normal would come closer than its radius\n"
+      "                      less T to a cloud point; negative: no such check\n"
       "  --seed N            search seed (default 1); the same seed gives the same grasp\n"
       "  --budget S          wall-clock budget for the whole plan, seconds (default 1)\n"
       "  --leaf L            voxel leaf, metres (default 0.01)\n"
@@ -106,6 +109,8 @@ int main(int argc, char** argv) {
       options.mu = number(i, argc, argv, "--mu");
     } else if (a == "--normal-error") {
       options.normal_error = number(i, argc, argv, "--normal-error");
+    } else if (a == "--pad-fit-tolerance") {
+      options.pad_fit_tolerance = number(i, argc, argv, "--pad-fit-tolerance");
     } else if (a == "--area-fraction") {
       options.area_fraction = number(i, argc, argv, "--area-fraction");
     } else if (a == "--clearance") {

@@ -5,6 +5,10 @@
 
 #include <trigrasp/eval/harness.hpp>
 #include <trigrasp/io/obj.hpp>
+#include <trigrasp/normals.hpp>
+#include <trigrasp/sampling.hpp>
+
+#include <numbers>
 
 #include <doctest/doctest.h>
 
@@ -72,4 +76,45 @@ TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets
     CHECK(table.find("| apple | 1 | " + std::to_string(t.candidates) + " | ") != std::string::npos);
     MESSAGE(table);
   }
+}
+
+// The half-turn completion of the YCB gelatin box's views (the harness's 8 headings), against
+// the complete mesh: a box's side faces hold its axis only along each face, its top holds it at
+// its middle (kTopFaceWeight). Measured: 2.3 mm (4.5 mm with the top weighing as a side).
+TEST_CASE("complete_view on the YCB gelatin box: the mirrored contacts lie within 3 mm of the mesh's hidden back") {
+  const eval::ViewPlacement placement = eval::read_view_placement(trigrasp::test::data_file("views/gelatin_v0.json"));
+  const io::TriangleMesh mesh = io::read_obj(trigrasp::test::data_file(placement.mesh));
+  Eigen::AlignedBox3d box;
+  for (const auto& v : mesh.vertices) box.extend(placement.mesh_to_root * v);
+  const Eigen::Vector3d centre = box.center();
+  const eval::HarnessOptions harness;
+  const PlanOptions po;
+  double sum = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Isometry3d placed = Eigen::Translation3d(centre) * Eigen::AngleAxisd(0.25 * std::numbers::pi * k, Eigen::Vector3d::UnitZ()) *
+                                     Eigen::Translation3d(-centre) * placement.mesh_to_root;
+    const eval::MeshDistance truth(mesh.vertices, mesh.triangles, placed);
+    const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+    const sensor::View view = sensor::render_mesh(mesh.vertices, mesh.triangles, placed, camera, harness.noise, 1000 * static_cast<std::uint64_t>(k) + 1);
+    const auto sample = voxel_sample(view.points, po.voxel_leaf);
+    const KdTree tree(view.points);
+    NormalOptions no;
+    no.radius = po.normal_radius;
+    no.viewpoint = camera.position;
+    no.min_neighbours = po.normal_min_neighbours;
+    const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+    const auto contacts = ContactSet::from_sample(view.points, sample, normals);
+    const auto completed = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
+                                                 std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.5 * po.voxel_leaf);
+    std::vector<double> distance;
+    for (const Contact& c : contacts.contacts()) {
+      const Eigen::Vector3d m = completed.symmetry.mirror(c.position);
+      if (completed.depth.could_be_hidden(m, po.voxel_leaf)) distance.push_back(truth.nearest(m).distance);
+    }
+    REQUIRE(distance.size() > 20);
+    std::nth_element(distance.begin(), distance.begin() + static_cast<std::ptrdiff_t>(distance.size() / 2), distance.end());
+    sum += distance[distance.size() / 2];
+  }
+  MESSAGE("gelatin box: mirrored contacts' median distance to the mesh, mean of 8 headings " << sum / 8 * 1e3 << " mm");
+  CHECK(sum / 8 < 0.003);
 }

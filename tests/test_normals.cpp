@@ -3,6 +3,7 @@
 #include "support/clouds.hpp"
 
 #include <trigrasp/normals.hpp>
+#include <trigrasp/random.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
 #include <doctest/doctest.h>
@@ -290,5 +291,103 @@ TEST_CASE("bad input to the normals: a clear error or a flagged point, never NaN
     const std::vector<PointIndex> at = {0, static_cast<PointIndex>(points.size())};
     CHECK_THROWS_WITH_AS(estimate_normals(tree, std::span<const PointIndex>(at), o), doctest::Contains("at[1]"),
                          std::invalid_argument);
+  }
+}
+
+// pad_fits against its analytic threshold on a plane: a pad of radius r on a normal tilted by
+// theta has its centre r |cos(theta)| from the plane, so it fits while |cos(theta)| >= 1 - tol / r;
+// and against a brute-force nearest distance, for random normals.
+TEST_CASE("pad_fits: the analytic tilt threshold on a plane, and brute force on random normals") {
+  std::vector<Eigen::Vector3d> grid;  // z = 0, 0.25 mm spacing, 40 mm square (m)
+  for (int i = -80; i <= 80; ++i) {
+    for (int j = -80; j <= 80; ++j) grid.emplace_back(0.00025 * i, 0.00025 * j, 0.0);
+  }
+  const KdTree tree(grid);
+  const double radius = 0.0065, tolerance = 0.002;
+  const double threshold = std::acos(1.0 - tolerance / radius);  // 46.2 degrees
+  for (const double degrees : {0.0, 20.0, 40.0, 44.0, 49.0, 60.0, 90.0, 135.0, 180.0}) {
+    CAPTURE(degrees);
+    const double theta = degrees * std::numbers::pi / 180.0;
+    const Eigen::Vector3d normal(std::sin(theta), 0.0, std::cos(theta));
+    CHECK(pad_fits(tree, Eigen::Vector3d::Zero(), normal, radius, tolerance) == (std::abs(std::cos(theta)) > std::cos(threshold)));
+  }
+  Rng rng(21);
+  int fits = 0;
+  for (int k = 0; k < 300; ++k) {
+    const Eigen::Vector3d n = Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized();
+    const Eigen::Vector3d at(rng.uniform(-0.01, 0.01), rng.uniform(-0.01, 0.01), 0.0);
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& p : grid) nearest = std::min(nearest, (p - (at + radius * n)).norm());
+    CHECK(pad_fits(tree, at, n, radius, tolerance) == (nearest >= radius - tolerance));
+    fits += nearest >= radius - tolerance;
+  }
+  CHECK(fits > 50);  // both answers occur
+  CHECK(fits < 250);
+}
+
+// On a noise-free view of a box, a pad fits on every estimated normal away from the edges (the
+// PCA's neighbourhood lies on one face), and on a sphere's everywhere. With noise, the points it
+// refuses on the sphere are those the noise put below the surface.
+TEST_CASE("pad_fits on estimated normals: a box's face interiors and a sphere fit, and with noise the refused points lie low") {
+  sensor::Box box;
+  box.centre = kObject;
+  box.rotation = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  box.half_extents = Eigen::Vector3d(0.026, 0.038, 0.0445);
+  const sensor::View view = sensor::render({box}, camera(), noise_model(0.0), 4);
+  REQUIRE(view.points.size() > 2000);
+  NormalOptions o;
+  o.viewpoint = camera().position;
+  const KdTree tree(view.points);
+  const Normals normals = estimate_normals(tree, o);
+  int interior = 0, misfits = 0;
+  for (std::size_t i = 0; i < view.points.size(); i += 3) {
+    if (!normals.valid(i)) continue;
+    const Eigen::Vector3d q = (box.rotation.transpose() * (view.points[i] - box.centre)).cwiseAbs();
+    // The distance to the nearest edge: along the face, to the nearest of its other two sides.
+    int face = 0;
+    (q.cwiseQuotient(box.half_extents)).maxCoeff(&face);
+    double to_edge = std::numeric_limits<double>::infinity();
+    for (int a = 0; a < 3; ++a) {
+      if (a != face) to_edge = std::min(to_edge, box.half_extents[a] - q[a]);
+    }
+    const bool fits = pad_fits(tree, view.points[i], normals.normal[i], 0.0065, 0.002);
+    if (to_edge > o.radius + 0.001) {
+      ++interior;
+      CHECK(fits);
+    } else {
+      misfits += !fits;
+    }
+  }
+  MESSAGE(interior << " face-interior points, all fit; " << misfits << " misfits within a normal radius of an edge");
+  REQUIRE(interior > 300);
+
+  for (const double noise : {0.0, 0.001}) {
+    CAPTURE(noise);
+    const auto sphere = sphere_view(noise);
+    const KdTree sphere_tree(sphere.points);
+    const Normals sphere_normals = estimate_normals(sphere_tree, o);
+    int refused = 0, kept = 0;
+    double refused_depth = 0.0, kept_depth = 0.0;  // metres out of the true sphere, summed
+    for (std::size_t i = 0; i < sphere.points.size(); ++i) {
+      if (!sphere_normals.valid(i)) continue;
+      const double out = (sphere.points[i] - kObject).norm() - 0.04;
+      if (pad_fits(sphere_tree, sphere.points[i], sphere_normals.normal[i], 0.0065, 0.002)) {
+        ++kept;
+        kept_depth += out;
+      } else {
+        ++refused;
+        refused_depth += out;
+      }
+    }
+    MESSAGE("sphere, depth noise " << noise * 1e3 << " mm: " << refused << " of " << refused + kept << " refused, "
+                                   << (refused ? refused_depth / refused * 1e3 : 0.0) << " mm out of the sphere on average, the kept "
+                                   << kept_depth / kept * 1e3 << " mm");
+    if (noise == 0.0) {
+      CHECK(refused == 0);
+    } else {
+      REQUIRE(refused > 20);
+      CHECK(refused_depth / refused < -0.5 * noise);      // well below the surface
+      CHECK(kept_depth / kept > refused_depth / refused);  // and the kept ones above them
+    }
   }
 }

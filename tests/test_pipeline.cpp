@@ -389,6 +389,7 @@ TEST_CASE("plan: bad input is an error before any work") {
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.time_budget = 0.0; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.shapes = {4}; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 0.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.pad_fit_tolerance = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 1.5; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.normal_radius = std::nan(""); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.cloud_to_root.linear() *= 2.0; })), std::invalid_argument);
@@ -406,8 +407,9 @@ TEST_CASE("plan: bad input is an error before any work") {
 }
 
 // The documented ranking, checked pair by pair on real results: with every grasp counted clear
-// (max_intrusion +inf) the order is by hand IK cost, the first within cost_tie of the cheapest
-// having the highest manipulability there; with none counted clear (-inf) the shallowest first.
+// (max_intrusion +inf) the robust ones first, then the fragile, each by hand IK cost, the first
+// within cost_tie of the cheapest having the highest manipulability there (the tie-break is
+// the first group's); with none counted clear (-inf) the shallowest first.
 TEST_CASE("plan: grasps are ranked by the documented rule") {
   for (const Scene& scene : scenes()) {
     CAPTURE(scene.name);
@@ -421,14 +423,24 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
       while (usable < r.grasps.size() && r.grasps[usable].usable()) ++usable;
       for (std::size_t k = usable; k < r.grasps.size(); ++k) CHECK_FALSE(r.grasps[k].usable());  // usable first
       if (max_intrusion > 0.0) {
-        double cheapest = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < usable; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
+        // Robust grasps (force closure with cones narrowed by normal_error, the exact test) first,
+        // then the fragile; within each, by cost, the first the most manipulable of its band.
         for (std::size_t k = 0; k < usable; ++k) {
+          CHECK(r.grasps[k].robust == is_force_closure(r.grasps[k].contacts, std::tan(std::atan(o.mu) - o.normal_error)));
+        }
+        std::size_t robust = 0;
+        while (robust < usable && r.grasps[robust].robust) ++robust;
+        for (std::size_t k = robust; k < usable; ++k) CHECK_FALSE(r.grasps[k].robust);
+        const std::size_t group_end = robust > 0 ? robust : usable;
+        double cheapest = std::numeric_limits<double>::infinity();
+        for (std::size_t k = 0; k < group_end; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
+        for (std::size_t k = 0; k < group_end; ++k) {
           const Grasp& g = r.grasps[k];
           if (g.hand_ik_cost <= cheapest + o.cost_tie) CHECK(r.grasps[0].manipulability >= g.manipulability);  // the band's best first
-          if (k + 1 < usable && g.hand_ik_cost > cheapest + o.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
+          if (k + 1 < group_end && g.hand_ik_cost > cheapest + o.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
         }
         CHECK(r.grasps[0].hand_ik_cost <= cheapest + o.cost_tie);
+        for (std::size_t k = robust; robust > 0 && k + 1 < usable; ++k) CHECK(r.grasps[k].hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
       } else {
         for (std::size_t k = 0; k + 1 < usable; ++k) CHECK(r.grasps[k].intrusion <= r.grasps[k + 1].intrusion);
       }

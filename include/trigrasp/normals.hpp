@@ -248,4 +248,19 @@ Normals estimate_normals(const Cloud& cloud, const NormalOptions& options = {}) 
   return estimate_normals(tree, options);
 }
 
+/// Whether a fingertip pad resting on the surface at `point` with outward unit `normal` (both in
+/// the tree's cloud frame, metres), its centre `pad_radius` out along the normal, keeps at least
+/// pad_radius - tolerance from every point of the tree's cloud. On a plane a normal tilted by
+/// theta puts the centre pad_radius |cos(theta)| from it: the pad fits while |cos(theta)| >=
+/// 1 - tolerance / pad_radius (a normal flipped through a lone sheet still fits: the viewpoint
+/// orients normals). It does not fit where the normal is wrong by much, as at a box's corner
+/// where the neighbourhood has no one plane, nor, under sensor noise, where the point lies more
+/// than `tolerance` below seen points around it: a pad pressed there stops on those first.
+template <class Cloud>
+bool pad_fits(const KdTree<Cloud>& tree, const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double pad_radius,
+              double tolerance) {
+  const double room = std::max(0.0, pad_radius - tolerance);
+  return tree.nearest(point + pad_radius * normal).second >= room * room;
+}
+
 }  // namespace trigrasp

@@ -159,6 +159,15 @@ struct PlanOptions {
   /// without; the soup can's from 1 to 6 of 24), at twice the planning time (trigrasp_eval
   /// --hidden). Not used when the view contradicts the mirror (min_possible_mirrors): a mug's.
   bool hidden_contacts = false;
+  /// metres: a sampled point is a contact only if a fingertip pad resting on it, its centre a
+  /// fingertip radius out along the estimated normal, keeps at least that radius less this
+  /// tolerance from every point of the cloud (pad_fits; the radius is the smallest
+  /// fingertip_radius() of the manipulators). It refuses a normal wrong by much (at a box's
+  /// corner, a thin rim) and, under sensor noise, a point lying below the seen points around it,
+  /// where a pad would stop on those first. On the harness (trigrasp_eval --clearance --reserve 4
+  /// --hidden --seeds 6, 288 trials) it raised the successes from 142 to 159; counting a pad
+  /// misfit only when 2 or 3 points are too close gave 153 and 143. Negative: no check.
+  double pad_fit_tolerance = 0.002;
   /// Check each mirrored contact against the view's depth image (ViewDepth): a mirror the view
   /// contradicts, more than voxel_leaf in front of the surface seen in its direction or off the
   /// object's silhouette, is left out of the hidden contacts and the clearance surface.
@@ -205,6 +214,7 @@ struct PlanOptions {
     if (!(normal_error >= 0.0 && normal_error < std::atan(mu)))
       detail::throw_invalid(w, "normal_error", normal_error, "must be in [0, atan(mu)) radians");
     detail::require_non_negative(w, "shape_weight", shape_weight);
+    if (std::isnan(pad_fit_tolerance)) detail::throw_invalid(w, "pad_fit_tolerance", pad_fit_tolerance, "must be a number (negative: no check)");
     if (!(area_fraction > 0.0 && area_fraction <= 1.0)) detail::throw_invalid(w, "area_fraction", area_fraction, "must be in (0, 1]");
     for (int s : shapes) {
       if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
@@ -238,6 +248,9 @@ struct Grasp {
   int shape = 0;                                 ///< counter-overlapping pairs it has
   double size_cost = 0.0, shape_cost = 0.0, search_cost = 0.0;
   double force_closure_margin = 0.0;             ///< radians of friction angle to spare
+  /// Force closure with every contact normal up to PlanOptions::normal_error off
+  /// (TripletEvaluation::robust); a fragile grasp ranks after the clear robust ones.
+  bool robust = true;
   std::optional<double> quality;                 ///< when PlanOptions::quality is set
   std::size_t manipulator = 0;                   ///< index in the manipulators given
   std::string manipulator_label, hand_name, arm_name;
@@ -293,6 +306,9 @@ struct PlanResult {
   std::size_t thinning_step = 1;             ///< the front end read every k-th point (PlanOptions::thinning_step)
   std::size_t finite_points = 0, sampled_points = 0, contacts = 0;  ///< among the points read
   std::vector<SearchResult> searches;        ///< one per desired shape
+  /// Sampled points with a valid normal left out because a pad resting on them would go into the
+  /// cloud (PlanOptions::pad_fit_tolerance).
+  std::size_t pad_misfits = 0;
   /// Of the contacts' mirrors (hidden back), how many the view allows (PlanOptions::check_mirrors);
   /// both 0 when no mirror was made.
   std::size_t mirrors = 0, possible_mirrors = 0;
@@ -390,6 +406,15 @@ struct CompletedView {
   ViewDepth depth;
 };
 
+/// complete_view's weight of a top face's points against a side's. A box's side faces hold its
+/// axis only along each face, and a face seen at a grazing angle (its pixels thinned, its edge
+/// voxels cut) holds it off by millimetres; its top, seen whole from above, holds it at its
+/// middle. Hence a top face weighs three times a side's: on the
+/// harness's gelatin box (8 headings, trigrasp_eval's views) the mirrored contacts' median
+/// distance to the mesh fell from 4.5 to 2.3 mm, while the can's, the apple's and the orange's
+/// moved by less than 0.15 mm (0.95, 1.55, 0.95 mm before).
+inline constexpr double kTopFaceWeight = 3.0;
+
 /// Completes a single view (paper: the view shows only the object's front; a palm kept outside
 /// the front's own ellipsoid, flat and in front of the true centre, can sit inside the unseen
 /// back). `up` (root frame) is the support's upward normal.
@@ -412,12 +437,13 @@ struct CompletedView {
 /// half turn about the vertical line through a centre fitted across it: the contacts' normal
 /// lines projected onto the support's plane, each weighing as much as its normal lies across
 /// `up` (a body of revolution's all pass through its axis), plus, for normals along `up` (a top
-/// face), their points' horizontal middle, weighted by (n.up)^8 so that a sphere's oblique upper
-/// normals, whose visible points lean toward the camera, count little; pulled toward the rim
-/// estimate ten times more softly than the 3-D fit. In 3-D the lines of a standing can's rim
-/// (leaning 45 degrees) meet the axis higher than its side's, and the silhouette's normals lean
-/// toward the camera: the mirrored contacts of the shared soup-can views lay 6.1 mm from the
-/// mesh (mean of the views' medians) by point reflection, 0.9 mm by the half turn.
+/// face), their points' horizontal middle, weighted by kTopFaceWeight (n.up)^8 so that a
+/// sphere's oblique upper normals, whose visible points lean toward the camera, count little;
+/// pulled toward the rim estimate ten times more softly than the 3-D fit. In 3-D the lines of a
+/// standing can's rim (leaning 45 degrees) meet the axis higher than its side's, and the
+/// silhouette's normals lean toward the camera: the mirrored contacts of the shared soup-can
+/// views lay 6.1 mm from the mesh (mean of the views' medians) by point reflection, 0.9 mm by
+/// the half turn.
 template <class Cloud>
 CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
                             std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
@@ -458,7 +484,7 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
       Eigen::Matrix3d lines = Eigen::Matrix3d::Identity() - c.normal * c.normal.transpose();
       if (across_up) {
         const Eigen::Vector3d m = p * c.normal;
-        lines = (m.squaredNorm() + std::pow(std::abs(c.normal.dot(u)), 8)) * p - m * m.transpose();
+        lines = (m.squaredNorm() + kTopFaceWeight * std::pow(std::abs(c.normal.dot(u)), 8)) * p - m * m.transpose();
       }
       a += lines;
       b += lines * c.position;
@@ -565,8 +591,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   std::vector<Contact> in_root;
   std::vector<PointIndex> index;
   in_root.reserve(in_cloud_frame.size());
+  const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
     const Contact& c = in_cloud_frame[k];
+    if (options.pad_fit_tolerance >= 0.0 && !pad_fits(tree, c.position, c.normal, pad_radius, options.pad_fit_tolerance)) {
+      ++result.pad_misfits;
+      continue;
+    }
     in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
     index.push_back(in_cloud_frame.cloud_index(k));
   }
@@ -589,6 +620,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       why += "the cloud is too sparse for a " + std::to_string(options.normal_radius * 1e3) + " mm normal radius (" +
              std::to_string(normals.too_few_neighbours_count) + " with fewer than " + std::to_string(options.normal_min_neighbours) +
              " neighbours)";
+    }
+    if (result.pad_misfits > 0) {
+      why += "; " + std::to_string(result.pad_misfits) + " more have normals that would send a fingertip pad into the cloud (pad_fit_tolerance)";
     }
     return finish(PlanStage::Normals, why);
   }
@@ -763,6 +797,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     g.size_cost = cand.evaluation.size_cost;
     g.shape_cost = cand.evaluation.shape_cost;
     g.search_cost = cand.evaluation.cost;
+    g.robust = cand.evaluation.robust;
     // The margin is the triplet's alone: computed by the first manipulator's task (a bisection
     // of about twenty exact tests), copied to the others' below.
     if (m == 0) g.force_closure_margin = force_closure_margin(triplet, options.mu, 1e-6);
@@ -881,10 +916,12 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const std::size_t first_round = first_candidates * kManipulators;
   run_tasks(0, first_round);
   std::size_t tasks = first_round;
-  // Whether a task before `end` gave a usable grasp that stays clear.
+  // Whether a task before `end` gave a usable grasp that stays clear and is robust: a fragile
+  // one (force closure only if the normals are right) sends the plan on to the reserve and the
+  // hidden back, like an intruding one.
   auto clear_one_before = [&](std::size_t end) {
     return std::any_of(solved.begin(), solved.begin() + static_cast<std::ptrdiff_t>(end),
-                       [&](const auto& g) { return g && g->usable() && clear(*g); });
+                       [&](const auto& g) { return g && g->usable() && clear(*g) && g->robust; });
   };
   if (!clear_one_before(first_round) && first_round < all_tasks && remaining() > 0.0) {
     run_tasks(first_round, all_tasks);
@@ -916,6 +953,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   detail::stable_sort_aligned(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (clear(a) != clear(b)) return clear(a);
+    if (clear(a) && a.robust != b.robust) return a.robust;
     if (!clear(a) && a.hand_ik_success && b.hand_ik_success && a.intrusion != b.intrusion) return a.intrusion < b.intrusion;
     if (a.hand_ik_success != b.hand_ik_success) return a.hand_ik_success;
     return a.hand_ik_cost < b.hand_ik_cost;
@@ -927,7 +965,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     const double tie = result.grasps[0].hand_ik_cost + options.cost_tie;
     const bool first_clear = clear(result.grasps[0]);
     std::size_t band = 0;
-    while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) == first_clear) ++band;
+    while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) == first_clear &&
+           result.grasps[band].robust == result.grasps[0].robust)
+      ++band;
     detail::stable_sort_aligned(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
                                 [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
   }

@@ -5,7 +5,8 @@
 // every angle in radians, every pose and point in the root frame:
 // {
 //   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
-//   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts"},
+//   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
+//             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud)},
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
@@ -13,7 +14,8 @@
 //                   "hidden": bool (on the completed hidden back, mirroring cloud_index)}] x3,
 //     "desired_shape": int, "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
-//     "force_closure_margin": num, "quality": num|null,
+//     "force_closure_margin": num, "robust": bool (force closure with the normals up to
+//     PlanOptions::normal_error off), "quality": num|null,
 //     "palm_pose": {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z]},
 //     "hand_joints": [num...], "hand_kinematic_joints": [num...],
 //     "finger_contacts": [int] x3,      // contact index touched by thumb/index/middle (finger 0..2)
@@ -79,7 +81,7 @@ inline std::string to_json(const PlanResult& r) {
   std::ostringstream o;
   o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false") << ",\n  \"reason\": " << json_string(r.reason)
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage)) << ",\n  \"cloud\": {\"points\": " << r.cloud_points
-    << ", \"thinning_step\": " << r.thinning_step << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts
+    << ", \"thinning_step\": " << r.thinning_step << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts << ", \"pad_misfits\": " << r.pad_misfits
     << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling) << ", \"normals\": " << json_number(r.seconds.normals)
     << ", \"search\": " << json_number(r.seconds.search) << ", \"hand_ik\": " << json_number(r.seconds.hand_ik)
     << ", \"arm_ik\": " << json_number(r.seconds.arm_ik) << ", \"total\": " << json_number(r.seconds.total)
@@ -95,7 +97,7 @@ inline std::string to_json(const PlanResult& r) {
     const Eigen::Quaterniond q(g.palm_in_root.linear());
     o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
       << ", \"shape\": " << json_number(g.shape_cost) << ", \"search\": " << json_number(g.search_cost) << ", \"hand_ik\": " << json_number(g.hand_ik_cost)
-      << "},\n     \"force_closure_margin\": " << json_number(g.force_closure_margin)
+      << "},\n     \"force_closure_margin\": " << json_number(g.force_closure_margin) << ", \"robust\": " << (g.robust ? "true" : "false")
       << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": {\"position\": "
       << json_vector(g.palm_in_root.translation()) << ", \"quaternion_wxyz\": [" << json_number(q.w()) << "," << json_number(q.x()) << ","
       << json_number(q.y()) << "," << json_number(q.z()) << "]},\n     \"hand_joints\": " << json_vector(g.hand_joints)
