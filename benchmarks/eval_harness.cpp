@@ -10,7 +10,8 @@
 //                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S] [--hand-budget S]
 //                                    [--candidates] [--random-triplets] [--normal-error E] [--no-mirror-check]
 //                                    [--min-possible-mirrors F] [--ik-starts N] [--min-passes N]
-//                                    [--screening-starts N] [--screened-keep N]
+//                                    [--screening-starts N] [--screened-keep N] [--trials]
+//                                    [--pad-fit-tolerance M]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -32,7 +33,8 @@
 // --normal-error: PlanOptions::normal_error (0.08 rad; 0: fragile triplets rank as robust ones);
 // --no-mirror-check, --min-possible-mirrors: PlanOptions::check_mirrors (on) and
 // min_possible_mirrors (0.8); --ik-starts, --min-passes, --screening-starts, --screened-keep: the
-// hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort.
+// hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort. --trials: a
+// last table with every trial on its own line (its verdict, hidden contacts, intrusion, time).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -51,6 +53,7 @@ using namespace trigrasp;
 int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR, only;
   eval::HarnessOptions options;
+  bool list_trials = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--views") && i + 1 < argc) options.views = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) options.seeds = std::atoi(argv[++i]);
@@ -59,6 +62,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
     else if (!std::strcmp(argv[i], "--require-clear")) options.plan.require_clear = true;
     else if (!std::strcmp(argv[i], "--hidden")) options.plan.hidden_contacts = true;
+    else if (!std::strcmp(argv[i], "--trials")) list_trials = true;
+    else if (!std::strcmp(argv[i], "--pad-fit-tolerance") && i + 1 < argc) options.plan.pad_fit_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--candidates")) options.judge_candidates = true;
@@ -97,5 +102,6 @@ int main(int argc, char** argv) {
   std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, iCub (both hands and arms), phalanx clearance %s\n\n",
               options.views, options.seeds, options.mu, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
   std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
+  if (list_trials) std::printf("\nEvery trial:\n\n%s", eval::trial_table(all).c_str());
   if (options.judge_candidates) std::printf("\nEvery usable grasp the planner solved, judged on the mesh:\n\n%s", eval::candidate_table(all).c_str());
 }

@@ -76,6 +76,7 @@ struct Trial {
   /// surface; within PlanOptions::max_intrusion the planner counts the grasp clear).
   double planner_intrusion = 0.0;
   bool planner_clear = true;       ///< the planner counted the chosen grasp clear
+  int hidden_contacts = 0;         ///< of the chosen grasp's contacts, how many are mirrors (Grasp::hidden)
   Judgement judgement;
   /// With HarnessOptions::judge_candidates: the planner's grasps whose hand IK succeeded and
   /// whose arm reaches, how many of them it counted clear, and how many pass on the mesh (all,
@@ -190,6 +191,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       t.shape = g.shape;
       t.planner_intrusion = g.intrusion;
       t.planner_clear = g.clear;
+      for (const bool h : g.hidden) t.hidden_contacts += h ? 1 : 0;
       for (int f = 0; f < 3; ++f) {
         t.mean_distance += g.position_error[static_cast<std::size_t>(f)] / 3.0;
         t.mean_angle += g.force_normal_angle[static_cast<std::size_t>(f)] / 3.0;
@@ -299,6 +301,22 @@ inline std::string candidate_table(const std::vector<Trial>& trials) {
     }
     std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %d | %d | %d | %d |\n", name.c_str(), n, c, clear, pass, clear_pass, best, some,
                   some_clear);
+    out += line;
+  }
+  return out;
+}
+
+/// Every trial on its own line, as a Markdown table: object, heading, noise seed, verdict (the
+/// failure with its numbers), the chosen grasp's shape and hidden contacts, the planner's
+/// intrusion (mm) and the plan's wall clock (ms). For reading the failures one by one.
+inline std::string trial_table(const std::vector<Trial>& trials) {
+  std::string out = "| object | heading | seed | verdict | shape | hidden contacts | planner intrusion (mm) | plan (ms) |\n"
+                    "|---|---|---|---|---|---|---|---|\n";
+  for (const auto& t : trials) {
+    char line[512];
+    std::snprintf(line, sizeof line, "| %s | %d | %llu | %s | %d | %d | %.1f | %.0f |\n", t.object.c_str(), t.view,
+                  static_cast<unsigned long long>(t.seed), t.success ? "success" : t.failure.c_str(), t.shape, t.hidden_contacts,
+                  1e3 * t.planner_intrusion, 1e3 * t.seconds);
     out += line;
   }
   return out;
