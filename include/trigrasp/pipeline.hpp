@@ -123,8 +123,9 @@ struct PlanOptions {
   std::vector<int> shapes;                      ///< desired shapes to search; empty: those the hands realise
   std::size_t triplets_per_shape = 1;           ///< K
   /// More triplets per shape kept from the search and solved only when none of the first K
-  /// gives a usable grasp that stays clear of the object (the hand cannot take the best triplet
-  /// without going into the object, or the arm cannot reach it): the next best ones are tried
+  /// gives a usable grasp that stays clear of the object and is robust (Grasp::robust; the hand
+  /// cannot take the best triplet without going into the object, the arm cannot reach it, or it
+  /// is force closure only if the normals are right): the next best ones are tried
   /// then, at the cost of their IK only where it is needed. Off by default, for speed: on the
   /// harness (trigrasp_eval --reserve 2) it raised the grasps that pass on the complete mesh from
   /// 14 to 31 of 144, and with phalanx clearance from 52 to 60, at about twice the planning time.
@@ -150,7 +151,7 @@ struct PlanOptions {
   /// ellipsoid, and measure the intrusion for the ranking from it too.
   bool clearance_surface = true;
   /// Contacts on the hidden back too: when the view's own triplets give no grasp that stays
-  /// clear and usable (or no force-closure triplet at all), the search runs again over the
+  /// clear, usable and robust (or no force-closure triplet at all), the search runs again over the
   /// contacts and their mirrors (ViewSymmetry: the completion the clearance uses), and its
   /// triplets with a mirrored contact are solved. For an object the view cannot be grasped on
   /// alone (a box showing no two opposite faces). Off by default: on the harness it found
