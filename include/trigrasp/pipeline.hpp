@@ -964,10 +964,11 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // Among intruding grasps the shallowest stays first: the manipulability tie-break is for clear ones.
   if (usable > 1 && clear(result.grasps[0])) {
     const double tie = result.grasps[0].hand_ik_cost + options.cost_tie;
-    const bool first_clear = clear(result.grasps[0]);
+    // The band: the first grasp's group (clear, and as robust as it) within cost_tie of it.
+    const bool first_robust = result.grasps[0].robust;
     std::size_t band = 0;
-    while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) == first_clear &&
-           result.grasps[band].robust == result.grasps[0].robust)
+    while (band < usable && result.grasps[band].hand_ik_cost <= tie && clear(result.grasps[band]) &&
+           result.grasps[band].robust == first_robust)
       ++band;
     detail::stable_sort_aligned(result.grasps.begin(), result.grasps.begin() + static_cast<std::ptrdiff_t>(band),
                                 [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
