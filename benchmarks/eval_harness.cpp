@@ -11,7 +11,8 @@
 //                                    [--candidates] [--random-triplets] [--normal-error E] [--no-mirror-check]
 //                                    [--min-possible-mirrors F] [--ik-starts N] [--min-passes N]
 //                                    [--screening-starts N] [--screened-keep N] [--trials]
-//                                    [--pad-fit-tolerance M]
+//                                    [--pad-fit-tolerance M] [--separation M]
+//                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -35,6 +36,9 @@
 // min_possible_mirrors (0.8); --ik-starts, --min-passes, --screening-starts, --screened-keep: the
 // hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort. --trials: a
 // last table with every trial on its own line (its verdict, hidden contacts, intrusion, time).
+// --separation: PlanOptions::keep_separation (0.02 m; 0: the plain best triplets);
+// --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (planner_arm_ik: 0.002 m,
+// 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -78,6 +82,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up = Eigen::Vector3d::Zero();
     else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--arm-position-tolerance") && i + 1 < argc) options.plan.arm_ik.position_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--arm-orientation-tolerance") && i + 1 < argc) options.plan.arm_ik.orientation_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) options.plan.hand_ik.start_samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) {  // the hand IK's previous first pass

@@ -390,6 +390,8 @@ TEST_CASE("plan: bad input is an error before any work") {
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.shapes = {4}; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 0.0; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.pad_fit_tolerance = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.keep_separation = -0.01; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.keep_separation = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 1.5; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.normal_radius = std::nan(""); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.cloud_to_root.linear() *= 2.0; })), std::invalid_argument);

@@ -201,6 +201,64 @@ TEST_CASE("keep K returns K distinct triplets in ascending cost") {
   CHECK(s.best.size() == 5);
 }
 
+TEST_CASE("keep_separation keeps triplets pairwise farther apart than it, the optimum first") {
+  const ContactSet contacts = view_contacts(cylinder());
+  const double separation = 0.02;
+  // The triplet distance on an analytic case: a triplet against itself shifted by v is |v| away.
+  {
+    const Eigen::Vector3d v(0.003, -0.004, 0.0);
+    std::vector<Contact> six;
+    for (const Eigen::Vector3d& p : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.05, 0, 0), Eigen::Vector3d(0, 0.05, 0)}) {
+      six.push_back({p, Eigen::Vector3d::UnitZ()});
+      six.push_back({p + v, Eigen::Vector3d::UnitZ()});
+    }
+    const ContactSet shifted(six);
+    CHECK(detail::BestTriplets::triplet_distance(shifted, {0, 2, 4}, {1, 3, 5}) == doctest::Approx(0.005));
+    CHECK(detail::BestTriplets::triplet_distance(shifted, {0, 2, 4}, {0, 2, 4}) == 0.0);
+  }
+  auto plain = options(3);
+  const auto optimum = ExhaustiveSearch{}.run(contacts, objective(2), plain);
+  REQUIRE(optimum.found());
+  auto o = options(3);
+  o.keep = 6;
+  o.keep_separation = separation;
+  for (const bool swarm : {false, true}) {
+    CAPTURE(swarm);
+    const auto r = swarm ? Dpso{}.run(contacts, objective(2), o) : ExhaustiveSearch{}.run(contacts, objective(2), o);
+    REQUIRE(r.best.size() >= 2);
+    if (!swarm) CHECK(r.best.front().indices == optimum.best.front().indices);
+    for (std::size_t a = 0; a < r.best.size(); ++a) {
+      check_triplet(contacts, r.best[a], objective(2));
+      if (a > 0) CHECK(r.best[a - 1].evaluation.cost <= r.best[a].evaluation.cost);
+      for (std::size_t b = a + 1; b < r.best.size(); ++b) {
+        // Brute force: some contact of one is farther than the separation from all of the other's.
+        double farthest = 0.0;
+        for (int side = 0; side < 2; ++side) {
+          const auto& from = side ? r.best[b].indices : r.best[a].indices;
+          const auto& to = side ? r.best[a].indices : r.best[b].indices;
+          for (PointIndex i : from) {
+            double nearest = 1e9;
+            for (PointIndex j : to) nearest = std::min(nearest, (contacts[i].position - contacts[j].position).norm());
+            farthest = std::max(farthest, nearest);
+          }
+        }
+        CHECK(farthest > separation);
+      }
+    }
+  }
+  // Without a separation, the 6 best include neighbours of the optimum closer than it.
+  auto near = options(3);
+  near.keep = 6;
+  const auto r0 = ExhaustiveSearch{}.run(contacts, objective(2), near);
+  bool any_close = false;
+  for (std::size_t k = 1; k < r0.best.size(); ++k)
+    any_close = any_close || detail::BestTriplets::triplet_distance(contacts, r0.best[0].indices, r0.best[k].indices) <= separation;
+  CHECK(any_close);
+  auto negative = options(3);
+  negative.keep_separation = -0.01;
+  CHECK_THROWS_WITH_AS(ExhaustiveSearch{}.run(contacts, objective(2), negative), doctest::Contains("keep_separation"), std::invalid_argument);
+}
+
 TEST_CASE("a 1 ms deadline returns in time with the best so far") {
   const ContactSet contacts = view_contacts(cylinder(), 0.003);  // thousands of contacts: exhaustive takes long
   REQUIRE(contacts.size() > 1000);

@@ -90,6 +90,22 @@ inline DpsoParameters planner_swarm() {
   return p;
 }
 
+/// The planner's default arm IK: ArmIk's defaults (the authors' 10 mm and 0.05 rad) with a
+/// reach within 2 mm and 0.01 rad. The arm places the hand: a palm 10 mm or 0.05 rad (3.5 mm at
+/// the fingertips, 70 mm out) from the planned pose moves the pads off their contacts by far
+/// more than the hand IK's 1 mm, into the object or off it. With the tighter reach, a pose the
+/// arm only nearly reaches goes to the hand-arm rounds, where the hand is solved again from the
+/// pose the arm does reach. On the harness (trigrasp_eval --clearance --reserve 4 --hidden
+/// --seeds 6, 288 trials) the successes rose from 152 to 172 (apple 44 to 48 of 48, orange 41
+/// to 47), at 20% more planning time; 1 mm and 0.005 rad gave the same.
+inline ArmIkOptions planner_arm_ik() {
+  ArmIkOptions a;
+  a.position_tolerance = 0.002;
+  a.orientation_tolerance = 0.01;
+  // orientation_weight stays 0.04 m^2/rad^2, (0.002 m / 0.01 rad)^2: the two still weigh alike.
+  return a;
+}
+
 struct PlanOptions {
   Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
@@ -130,6 +146,14 @@ struct PlanOptions {
   /// harness (trigrasp_eval --reserve 2) it raised the grasps that pass on the complete mesh from
   /// 14 to 31 of 144, and with phalanx clearance from 52 to 60, at about twice the planning time.
   std::size_t reserve_triplets_per_shape = 0;
+  /// metres: the triplets kept per shape (the first K and the reserve) differ pairwise by more
+  /// than this (SearchOptions::keep_separation: some contact of one is farther than it from
+  /// every contact of the other), so that a triplet the hand cannot take is not followed by its
+  /// neighbour one voxel over. Only the reserve feels it (with K = 1 the best is kept either
+  /// way). On the harness (trigrasp_eval --clearance --reserve 4 --hidden --seeds 6, 288 trials)
+  /// 0, 0.01, 0.02 and 0.03 gave 170, 176, 177 and 171 successes (the gelatin box 17 to 23 of
+  /// 48 at 0.02), at no extra time. 0: the plain best K + reserve.
+  double keep_separation = 0.02;
   std::uint64_t seed = 1;
   double time_budget = 1.0;                     ///< seconds, whole plan; the best so far when it runs out
   double search_fraction = 0.5;                 ///< of the budget left after normals, for the search
@@ -189,7 +213,7 @@ struct PlanOptions {
   /// the search (trigrasp_bench_pipeline --stagnation).
   DpsoParameters swarm = planner_swarm();
   HandIkOptions hand_ik{};
-  ArmIkOptions arm_ik{};
+  ArmIkOptions arm_ik = planner_arm_ik();
   /// Optional grasp quality (e.g. the Ferrari-Canny epsilon of trigrasp/quality.hpp), root frame.
   std::function<double(const Triplet&, double mu)> quality;
 
@@ -227,6 +251,7 @@ struct PlanOptions {
     detail::require_positive(w, "time_budget", time_budget);
     if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
     detail::require_non_negative(w, "cost_tie", cost_tie);
+    if (!(keep_separation >= 0.0)) detail::throw_invalid(w, "keep_separation", keep_separation, "must be a distance in metres, >= 0");
     if (std::isnan(max_intrusion)) detail::throw_invalid(w, "max_intrusion", max_intrusion, "must not be NaN");
     if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
     detail::require_positive(w, "max_extent", max_extent);
@@ -692,6 +717,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   SearchOptions so;
   so.seed = options.seed;
   so.keep = options.triplets_per_shape + options.reserve_triplets_per_shape;
+  so.keep_separation = options.keep_separation;
   so.time_budget = std::max(1e-4, remaining() * options.search_fraction);
   Searcher configured = searcher;
   if constexpr (std::is_same_v<Searcher, Dpso>) configured.parameters = options.swarm;

@@ -32,6 +32,12 @@ using SearchClock = std::chrono::steady_clock;
 struct SearchOptions {
   std::uint64_t seed = 1;         ///< the run's own random stream
   std::size_t keep = 1;           ///< K: distinct best triplets to return (>= 1)
+  /// metres: two kept triplets must differ by more than this, measured as the Hausdorff
+  /// distance between their contact positions (each contact of one within this of a contact of
+  /// the other counts as the same grasp); a better triplet displaces the worse ones near it.
+  /// 0: only identical triplets count as the same, so the K best may share two contacts and
+  /// differ by one neighbouring point.
+  double keep_separation = 0.0;
   double time_budget = 1.0;       ///< seconds of wall clock (> 0); the best so far is returned
   double target_cost = -std::numeric_limits<double>::infinity();  ///< stop once a cost <= this
   std::size_t max_evaluations = std::numeric_limits<std::size_t>::max();  ///< RandomSearch's limit
@@ -41,6 +47,7 @@ struct SearchOptions {
 
   void validate(const char* where) const {
     if (keep < 1) detail::throw_invalid(where, "keep", keep, "must be at least 1");
+    detail::require_non_negative(where, "keep_separation", keep_separation);
     detail::require_positive(where, "time_budget", time_budget);
     if (std::isnan(target_cost)) detail::throw_invalid(where, "target_cost", target_cost, "must not be NaN");
   }
@@ -94,10 +101,14 @@ struct SearchResult {
 
 namespace detail {
 
-/// The K best distinct feasible triplets seen, in a deterministic order.
+/// The K best distinct feasible triplets seen, in a deterministic order. With a separation
+/// (metres), kept triplets are pairwise farther apart than it (triplet_distance): an offer near
+/// a kept triplet replaces every kept one near it if it is better than all of them, and is
+/// refused otherwise, so the front is always the best seen.
 class BestTriplets {
  public:
-  explicit BestTriplets(std::size_t k) : k_(k) {}
+  explicit BestTriplets(std::size_t k, double separation = 0.0, const ContactSet* contacts = nullptr)
+      : k_(k), separation_(contacts ? separation : 0.0), contacts_(contacts) {}
 
   static std::array<PointIndex, 3> sorted(std::array<PointIndex, 3> idx) {
     std::sort(idx.begin(), idx.end());
@@ -107,12 +118,38 @@ class BestTriplets {
     if (a.evaluation.cost != b.evaluation.cost) return a.evaluation.cost < b.evaluation.cost;
     return a.indices < b.indices;
   }
+  /// Hausdorff distance (metres) between two triplets' contact positions.
+  static double triplet_distance(const ContactSet& contacts, const std::array<PointIndex, 3>& a, const std::array<PointIndex, 3>& b) {
+    auto directed = [&](const std::array<PointIndex, 3>& from, const std::array<PointIndex, 3>& to) {
+      double worst = 0.0;
+      for (PointIndex i : from) {
+        double nearest = std::numeric_limits<double>::infinity();
+        for (PointIndex j : to) nearest = std::min(nearest, (contacts[i].position - contacts[j].position).norm());
+        worst = std::max(worst, nearest);
+      }
+      return worst;
+    };
+    return std::max(directed(a, b), directed(b, a));
+  }
   /// Offers a feasible triplet (indices ascending); returns true when it became the best.
   bool offer(const std::array<PointIndex, 3>& idx, const TripletEvaluation& e) {
     const ScoredTriplet s{idx, e};
-    if (items_.size() == k_ && !before(s, items_.back())) return false;
+    if (separation_ <= 0.0 && items_.size() == k_ && !before(s, items_.back())) return false;
     for (const auto& it : items_) {
       if (it.indices == idx) return false;
+    }
+    if (separation_ > 0.0) {
+      bool any_near = false;
+      for (const auto& it : items_) {
+        if (triplet_distance(*contacts_, it.indices, idx) > separation_) continue;
+        if (!before(s, it)) return false;  // a kept triplet near it is at least as good
+        any_near = true;
+      }
+      if (any_near) {
+        std::erase_if(items_, [&](const ScoredTriplet& it) { return triplet_distance(*contacts_, it.indices, idx) <= separation_; });
+      } else if (items_.size() == k_ && !before(s, items_.back())) {
+        return false;
+      }
     }
     items_.insert(std::upper_bound(items_.begin(), items_.end(), s, before), s);
     if (items_.size() > k_) items_.pop_back();
@@ -125,6 +162,8 @@ class BestTriplets {
 
  private:
   std::size_t k_;
+  double separation_;
+  const ContactSet* contacts_;
   std::vector<ScoredTriplet> items_;
 };
 
@@ -136,7 +175,7 @@ class SearchState {
       : contacts_(contacts),
         objective_(objective),
         options_(options),
-        best_(options.keep),
+        best_(options.keep, options.keep_separation, &contacts),
         start_(SearchClock::now()),
         deadline_(std::min(options.not_after, start_ + std::chrono::duration_cast<SearchClock::duration>(
                                                            std::chrono::duration<double>(options.time_budget)))) {}
