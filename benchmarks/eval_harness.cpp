@@ -13,6 +13,7 @@
 //                                    [--screening-starts N] [--screened-keep N] [--trials]
 //                                    [--pad-fit-tolerance M] [--separation M]
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
+//                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -39,6 +40,7 @@
 // --separation: PlanOptions::keep_separation (0.02 m; 0: the plain best triplets);
 // --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (planner_arm_ik: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
+// --no-joint-hand-arm, --hand-arm-rounds: PlanOptions::joint_hand_arm (on) and hand_arm_rounds (2).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -84,6 +86,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--arm-position-tolerance") && i + 1 < argc) options.plan.arm_ik.position_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--arm-orientation-tolerance") && i + 1 < argc) options.plan.arm_ik.orientation_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.joint_hand_arm = false;
+    else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.hand_arm_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) options.plan.hand_ik.start_samples = std::atoi(argv[++i]);
