@@ -96,8 +96,10 @@ inline DpsoParameters planner_swarm() {
 /// more than the hand IK's 1 mm, into the object or off it. With the tighter reach, a pose the
 /// arm only nearly reaches goes to the hand-arm rounds, where the hand is solved again from the
 /// pose the arm does reach. On the harness (trigrasp_eval --clearance --reserve 4 --hidden
-/// --seeds 6, 288 trials) the successes rose from 152 to 172 (apple 44 to 48 of 48, orange 41
-/// to 47), at 20% more planning time; 1 mm and 0.005 rad gave the same.
+/// --seeds 6, 288 trials) the successes rose by about 20: 152 to 172 in one pair of runs (apple
+/// 44 to 48 of 48, orange 41 to 47; beside a start-selection change tried and dropped), and 159
+/// (the previous code) to 170 without it; 1 mm and 0.005 rad gave the same. About 20% more
+/// planning time.
 inline ArmIkOptions planner_arm_ik() {
   ArmIkOptions a;
   a.position_tolerance = 0.002;
