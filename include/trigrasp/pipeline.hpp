@@ -253,7 +253,7 @@ struct PlanOptions {
     detail::require_positive(w, "time_budget", time_budget);
     if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
     detail::require_non_negative(w, "cost_tie", cost_tie);
-    if (!(keep_separation >= 0.0)) detail::throw_invalid(w, "keep_separation", keep_separation, "must be a distance in metres, >= 0");
+    detail::require_non_negative(w, "keep_separation", keep_separation);
     if (std::isnan(max_intrusion)) detail::throw_invalid(w, "max_intrusion", max_intrusion, "must not be NaN");
     if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
     detail::require_positive(w, "max_extent", max_extent);

@@ -134,7 +134,9 @@ class BestTriplets {
   /// Offers a feasible triplet (indices ascending); returns true when it became the best.
   bool offer(const std::array<PointIndex, 3>& idx, const TripletEvaluation& e) {
     const ScoredTriplet s{idx, e};
-    if (separation_ <= 0.0 && items_.size() == k_ && !before(s, items_.back())) return false;
+    // Not better than the worst kept: with a separation too, since every kept one near it would
+    // then be at least as good (most offers end here, before any distance).
+    if (items_.size() == k_ && !before(s, items_.back())) return false;
     for (const auto& it : items_) {
       if (it.indices == idx) return false;
     }
@@ -145,11 +147,8 @@ class BestTriplets {
         if (!before(s, it)) return false;  // a kept triplet near it is at least as good
         any_near = true;
       }
-      if (any_near) {
-        std::erase_if(items_, [&](const ScoredTriplet& it) { return triplet_distance(*contacts_, it.indices, idx) <= separation_; });
-      } else if (items_.size() == k_ && !before(s, items_.back())) {
-        return false;
-      }
+      // Only a new best of its neighbourhood gets here, rarely: the distances again are cheap.
+      if (any_near) std::erase_if(items_, [&](const ScoredTriplet& it) { return triplet_distance(*contacts_, it.indices, idx) <= separation_; });
     }
     items_.insert(std::upper_bound(items_.begin(), items_.end(), s, before), s);
     if (items_.size() > k_) items_.pop_back();
