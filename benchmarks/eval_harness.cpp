@@ -14,6 +14,7 @@
 //                                    [--pad-fit-tolerance M] [--separation M]
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
+//                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -41,6 +42,10 @@
 // --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (planner_arm_ik: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
 // --no-joint-hand-arm, --hand-arm-rounds: PlanOptions::joint_hand_arm (on) and hand_arm_rounds (2).
+// --near-top, --near-top-band, --near-top-weight: PlanOptions::near_top_search (off; when no
+// grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
+// and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.002 m: a
+// grasp deeper into the planner's completed object counts as intruding).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -89,6 +94,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.joint_hand_arm = false;
     else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.hand_arm_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near-top")) options.plan.near_top_search = true;
+    else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.near_top_band = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.near_top_weight = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) options.plan.hand_ik.start_samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) {  // the hand IK's previous first pass

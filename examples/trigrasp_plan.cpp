@@ -52,6 +52,9 @@ void print_help() {
       "                      as the planner completed it (the reason gives the shallowest)\n"
       "  --hidden-contacts   when the seen side gives no clear grasp, search the hidden back too (the\n"
       "                      view completed by symmetry); a grasp may then touch points not in the cloud\n"
+      "  --near-top          when no grasp found so far is clear, search once more favouring contacts\n"
+      "                      within 0.015 m of the view's top (along --up), where a hand from above\n"
+      "                      keeps clear of the unseen side\n"
       "  --up x y z          upward normal of the support the object stands on, root frame, unit\n"
       "                      (default 0 0 1); the view is completed by a half turn about the vertical\n"
       "                      through the object; 0 0 0: by point reflection through its centre\n"
@@ -119,6 +122,8 @@ int main(int argc, char** argv) {
       options.require_clear = true;
     } else if (a == "--hidden-contacts") {
       options.hidden_contacts = true;
+    } else if (a == "--near-top") {
+      options.near_top_search = true;
     } else if (a == "--up") {
       for (int k = 0; k < 3; ++k) options.up[k] = number(i, argc, argv, "--up");
     } else if (a == "--reserve") {

@@ -141,3 +141,41 @@ TEST_CASE("a user-supplied cost policy replaces the default") {
   REQUIRE(e.feasible());
   CHECK(e.cost == doctest::Approx(1.0));
 }
+
+// NearTopPreference adds weight x (how far the contacts' mean height, along `up`, lies below
+// top - band) to w s: checked against heights worked out by hand, with `up` tilted off z so
+// that a policy measuring plain z would fail.
+TEST_CASE("near-top preference: w s plus the weighted depth of the mean contact height below the band") {
+  const double mu = 0.6;
+  const Eigen::Vector3d up = Eigen::Vector3d(0.0, 0.6, 0.8);  // unit
+  const Triplet flat = circle(0, 150, 210, 0.03);             // centred on the origin in the z = 0 plane
+  NearTopPreference<> p;
+  p.up = up;
+  p.shape_weight = 0.5;
+  p.band = 0.015;
+  p.weight = 10.0;
+  const double s = HandShapeCost{}(flat, mu, 3);
+  REQUIRE(s > 0.0);
+  // The circle's mean is the origin: height 0 along any `up`.
+  p.top = 0.05;  // 5 cm above it: 3.5 cm below the band
+  CHECK(p.depth_below_band(flat) == doctest::Approx(0.035));
+  CHECK(p(flat, mu, 3) == doctest::Approx(0.5 * s + 10.0 * 0.035));
+  p.top = 0.01;  // within the band: no penalty
+  CHECK(p.depth_below_band(flat) == 0.0);
+  CHECK(p(flat, mu, 3) == doctest::Approx(0.5 * s));
+  // Moving the triplet by d changes its height by d . up: (0, 0.05, 0) is 3 cm up.
+  Triplet moved = flat;
+  for (auto& c : moved) c.position += Eigen::Vector3d(0.0, 0.05, 0.0);
+  p.top = 0.08;
+  CHECK(p.depth_below_band(flat) == doctest::Approx(0.065));
+  CHECK(p.depth_below_band(moved) == doctest::Approx(0.035));
+  // In an objective it is one more shape policy: cost = d + w s' with s' the policy's value.
+  GraspObjective<HandSizeCost, NearTopPreference<>> objective;
+  objective.mu = mu;
+  objective.desired_shape = 3;
+  objective.shape_cost = p;
+  const auto e = objective.evaluate(moved);
+  REQUIRE(e.feasible());
+  CHECK(e.shape_cost == doctest::Approx(0.5 * s + 10.0 * 0.035));
+  CHECK(e.cost == doctest::Approx(HandSizeCost{}(triangle_area(moved)) + e.shape_cost));
+}

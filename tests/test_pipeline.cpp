@@ -624,3 +624,75 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   }
   CHECK(compared >= 1);
 }
+
+// near_top_search runs only when nothing solved so far stays clear; max_intrusion = -1 m makes
+// every grasp count as intruding, so that it runs on every scene. Its triplets are then searched
+// with NearTopPreference: the grasps it adds must sit higher than those found before it, and
+// those must be the plain plan's, unchanged.
+TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favouring the top adds higher grasps") {
+  int scenes_with_new = 0;
+  for (const Scene& scene : scenes()) {
+    CAPTURE(scene.name);
+    const auto view = view_of(scene.shape);
+    PlanOptions o = options_for(scene);
+    o.time_budget = 30.0;
+    o.hand_ik.time_budget = 30.0;
+    o.arm_ik.time_budget = 30.0;
+    o.max_intrusion = -1.0;
+    const PlanResult plain = plan(view.points, o);
+    REQUIRE(plain.found());
+    o.near_top_search = true;
+    const PlanResult r = plan(view.points, o);
+    REQUIRE(r.found());
+    CHECK(r.searches.size() == 2 * plain.searches.size());
+    std::vector<const Grasp*> before, added;
+    for (const Grasp& g : r.grasps) (g.near_top ? added : before).push_back(&g);
+    CHECK(before.size() == plain.grasps.size());
+    for (const Grasp* g : before) {
+      CHECK(std::any_of(plain.grasps.begin(), plain.grasps.end(), [&](const Grasp& p) { return same_grasp(p, *g); }));
+    }
+    auto mean_height = [](const std::vector<const Grasp*>& gs) {
+      double z = 0.0;
+      for (const Grasp* g : gs) {
+        for (const Contact& c : g->contacts) z += c.position.z() / (3.0 * static_cast<double>(gs.size()));
+      }
+      return z;
+    };
+    if (added.empty()) continue;
+    ++scenes_with_new;
+    MESSAGE(scene.name << ": mean contact height " << 1e3 * mean_height(before) << " mm before, " << 1e3 * mean_height(added)
+                       << " mm near the top");
+    CHECK(mean_height(added) > mean_height(before));
+  }
+  CHECK(scenes_with_new >= 2);
+
+  // With a clear, robust grasp among the first, near_top_search changes nothing.
+  int compared = 0;
+  for (const Eigen::Vector3d& place : std::vector<Eigen::Vector3d>{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}}) {
+    const Scene scene = sphere_at(place);
+    const auto view = view_of(scene.shape, place);
+    PlanOptions o = options_for(scene, place);
+    o.hand_ik.phalanx_clearance = true;
+    o.time_budget = 30.0;
+    o.hand_ik.time_budget = 30.0;
+    o.arm_ik.time_budget = 30.0;
+    const PlanResult plain = plan(view.points, o);
+    if (!plain.found() || !plain.best().clear || !plain.best().robust) continue;
+    ++compared;
+    o.near_top_search = true;
+    const PlanResult r = plan(view.points, o);
+    REQUIRE(r.found());
+    CHECK(same_grasp(r.best(), plain.best()));
+    CHECK(r.grasps.size() == plain.grasps.size());
+  }
+  CHECK(compared >= 1);
+
+  for (const double bad : {-0.01, std::numeric_limits<double>::infinity()}) {
+    PlanOptions o;
+    o.near_top_band = bad;
+    CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+    o = PlanOptions{};
+    o.near_top_weight = bad;
+    CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+  }
+}

@@ -123,6 +123,31 @@ concept ShapeCostPolicy = requires(const P& p, const Triplet& t, double mu, int 
   { p(t, mu, m) } -> std::convertible_to<double>;
 };
 
+/// A shape-cost policy that also favours triplets near the object's top: ShapeCost's s(T), times
+/// shape_weight, plus
+/// `weight` per metre that the contacts' mean height (along `up`, unit, in the contacts' frame)
+/// lies below `top - band`. A hand that takes an object near its top comes from above and keeps
+/// clear of what lies below and behind, which a single view does not show
+/// (PlanOptions::near_top_search). Units: metres; `weight` is in cost per metre (s is in radians).
+template <ShapeCostPolicy ShapeCost = HandShapeCost>
+struct NearTopPreference {
+  ShapeCost shape{};
+  double shape_weight = 1.0;  ///< multiplies ShapeCost's s (the planner moves GraspObjective::weight here)
+  Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  double top = 0.0;      ///< metres along `up`: the object's highest seen point
+  double band = 0.015;   ///< metres below `top` where no penalty applies
+  double weight = 10.0;  ///< per metre below the band
+
+  /// How far (metres) the triplet's mean height lies below the band; 0 within it.
+  double depth_below_band(const Triplet& t) const {
+    const double height = (t[0].position + t[1].position + t[2].position).dot(up) / 3.0;
+    return std::max(0.0, top - band - height);
+  }
+  double operator()(const Triplet& t, double mu, int desired_shape) const {
+    return shape_weight * shape(t, mu, desired_shape) + weight * depth_below_band(t);
+  }
+};
+
 /// Why a triplet is not a candidate.
 enum class TripletVerdict : std::uint8_t { Feasible, OutsideSpacing, NotForceClosure, InvalidInput };
 

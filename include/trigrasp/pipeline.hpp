@@ -186,6 +186,19 @@ struct PlanOptions {
   /// without; the soup can's from 1 to 6 of 24), at twice the planning time (trigrasp_eval
   /// --hidden). Not used when the view contradicts the mirror (min_possible_mirrors): a mug's.
   bool hidden_contacts = false;
+  /// Contacts near the top too: when the triplets solved so far (the first K, the reserve, the
+  /// hidden back) give no grasp that stays clear, usable and robust, the search runs once more
+  /// with each triplet's cost raised by near_top_weight per metre that its contacts' mean height
+  /// (along `up`) lies below the view's highest contact less near_top_band
+  /// (NearTopPreference), and its new triplets are solved. A hand that takes an object near its
+  /// top comes from above and keeps clear of what lies below and behind, which the view does not
+  /// show: a mug's inside, whose walls are seen only in part. A fallback rather than the search's
+  /// own cost because it is wrong for objects gripped best round their middle: on the harness
+  /// the same preference in the first search took the mug from 11 to 23 of 48 but the banana
+  /// from 41 to 34 and the soup can from 9 to 2. Off by default, and not used with `up` zero.
+  bool near_top_search = false;
+  double near_top_band = 0.015;   ///< metres below the view's top where no penalty applies
+  double near_top_weight = 10.0;  ///< cost per metre below the band (d and s are of order 0.1-1)
   /// metres: a sampled point is a contact only if a fingertip pad resting on it, its centre a
   /// fingertip radius out along the estimated normal, keeps at least that radius less this
   /// tolerance from every point of the cloud (pad_fits; the radius is the smallest
@@ -246,6 +259,8 @@ struct PlanOptions {
     for (int s : shapes) {
       if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
     }
+    detail::require_non_negative(w, "near_top_band", near_top_band);
+    detail::require_non_negative(w, "near_top_weight", near_top_weight);
     if (!(min_possible_mirrors >= 0.0 && min_possible_mirrors <= 1.0))
       detail::throw_invalid(w, "min_possible_mirrors", min_possible_mirrors, "must be in [0, 1]");
     if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
@@ -273,6 +288,9 @@ struct Grasp {
   /// seen point that cloud_indices names.
   std::array<bool, 3> hidden{false, false, false};
   int desired_shape = 0;                         ///< the search run that found it
+  /// Found by the search near the top (PlanOptions::near_top_search): its shape_cost and
+  /// search_cost include NearTopPreference's penalty.
+  bool near_top = false;
   int shape = 0;                                 ///< counter-overlapping pairs it has
   double size_cost = 0.0, shape_cost = 0.0, search_cost = 0.0;
   double force_closure_margin = 0.0;             ///< radians of friction angle to spare
@@ -729,6 +747,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     std::array<PointIndex, 3> indices;
     int desired_shape;
     TripletEvaluation evaluation;
+    bool near_top = false;
   };
   // The first K of every shape, then the reserve (those after K), each in shape order.
   std::vector<Candidate> candidates;
@@ -766,6 +785,41 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     result.searches.insert(result.searches.end(), more.begin(), more.end());
     return candidates.size() - before;
   };
+  // With near_top_search: the search again over the same contacts, favouring triplets near the
+  // view's top (NearTopPreference); its triplets not already candidates are appended.
+  auto search_near_top = [&]() -> std::size_t {
+    const double up_norm = options.up.norm();
+    if (!options.near_top_search || !(up_norm > 0.0) || remaining() <= 0.0) return 0;
+    GraspObjective<SizeCost, NearTopPreference<ShapeCost>> near_top;
+    near_top.mu = objective.mu;
+    near_top.weight = 1.0;  // w moves into the policy, so that the penalty stays with w = 0
+    near_top.size_cost = objective.size_cost;
+    near_top.spacing = objective.spacing;
+    near_top.normal_error = objective.normal_error;
+    near_top.fragile_penalty = objective.fragile_penalty;
+    near_top.shape_cost.shape = objective.shape_cost;
+    near_top.shape_cost.up = options.up / up_norm;
+    near_top.shape_cost.top = -std::numeric_limits<double>::infinity();
+    for (const Contact& c : contacts.contacts()) near_top.shape_cost.top = std::max(near_top.shape_cost.top, c.position.dot(near_top.shape_cost.up));
+    near_top.shape_cost.band = options.near_top_band;
+    near_top.shape_cost.shape_weight = objective.weight;
+    near_top.shape_cost.weight = options.near_top_weight;
+    const auto tt = Clock::now();
+    SearchOptions st = so;
+    st.time_budget = std::max(1e-4, remaining() * options.search_fraction);
+    auto more = search_shapes(configured, searched, near_top, shapes, st, options.threads == 0 ? 0 : options.threads);
+    result.seconds.search += since(tt);
+    const std::size_t before = candidates.size();
+    for (const auto& r : more) {
+      if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
+      for (const auto& b : r.best) {
+        const bool known = std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) { return c.indices == b.indices; });
+        if (!known) candidates.push_back({b.indices, r.desired_shape, b.evaluation, true});
+      }
+    }
+    result.searches.insert(result.searches.end(), more.begin(), more.end());
+    return candidates.size() - before;
+  };
   if (candidates.empty()) first_candidates = search_hidden();
   if (candidates.empty()) {
     std::string why = "no force-closure triplet within the hand's spacing:";
@@ -788,7 +842,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     for (std::size_t k = 0; k < contacts.size(); ++k) {
       points.push_back(contacts[k].position);
       normals.push_back(contacts[k].normal);
-      if (!mirror_possible[k]) continue;
+      if (!trust_mirror || !mirror_possible[k]) continue;
       points.push_back(mirrors[k].position);
       normals.push_back(mirrors[k].normal);
     }
@@ -822,6 +876,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.hidden[f] = cand.indices[f] >= contacts.size();
     }
     g.desired_shape = cand.desired_shape;
+    g.near_top = cand.near_top;
     g.shape = cand.evaluation.shape;
     g.size_cost = cand.evaluation.size_cost;
     g.shape_cost = cand.evaluation.shape_cost;
@@ -956,14 +1011,17 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     run_tasks(first_round, all_tasks);
     tasks = all_tasks;
   }
-  if (!clear_one_before(tasks) && search_hidden() > 0) {
+  // The candidates a further search appended: solved after those before them.
+  auto solve_appended = [&]() {
     all_tasks = candidates.size() * kManipulators;
     solved.resize(all_tasks);
     hand_seconds.resize(all_tasks, 0.0);
     arm_seconds.resize(all_tasks, 0.0);
     run_tasks(tasks, all_tasks);
     tasks = all_tasks;
-  }
+  };
+  if (!clear_one_before(tasks) && search_hidden() > 0) solve_appended();
+  if (!clear_one_before(tasks) && search_near_top() > 0) solve_appended();
   for (std::size_t task = 0; task < tasks; ++task) {
     const std::size_t first_of_candidate = task - task % kManipulators;
     if (solved[task] && task != first_of_candidate) {

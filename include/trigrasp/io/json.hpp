@@ -12,7 +12,7 @@
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
 //     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int,
 //                   "hidden": bool (on the completed hidden back, mirroring cloud_index)}] x3,
-//     "desired_shape": int, "shape": int,
+//     "desired_shape": int, "near_top": bool (found by PlanOptions::near_top_search), "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "robust": bool (force closure with the normals up to
 //     PlanOptions::normal_error off), "quality": num|null,
@@ -95,7 +95,7 @@ inline std::string to_json(const PlanResult& r) {
         << ", \"cloud_index\": " << g.cloud_indices[f] << ", \"hidden\": " << (g.hidden[f] ? "true" : "false") << "}";
     }
     const Eigen::Quaterniond q(g.palm_in_root.linear());
-    o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
+    o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"near_top\": " << (g.near_top ? "true" : "false") << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
       << ", \"shape\": " << json_number(g.shape_cost) << ", \"search\": " << json_number(g.search_cost) << ", \"hand_ik\": " << json_number(g.hand_ik_cost)
       << "},\n     \"force_closure_margin\": " << json_number(g.force_closure_margin) << ", \"robust\": " << (g.robust ? "true" : "false")
       << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": {\"position\": "
