@@ -44,7 +44,7 @@
 // --no-joint-hand-arm, --hand-arm-rounds: PlanOptions::joint_hand_arm (on) and hand_arm_rounds (2).
 // --near-top, --near-top-band, --near-top-weight: PlanOptions::near_top_search (off; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
-// and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.002 m: a
+// and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.0005 m: a
 // grasp deeper into the planner's completed object counts as intruding).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.

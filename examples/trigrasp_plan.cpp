@@ -48,7 +48,7 @@ void print_help() {
       "  --reserve R         keep R more triplets per shape, solved only when no grasp is clear of the\n"
       "                      object and reachable (default 0)\n"
       "                      (slower; grasps that stay clear of the unseen side more often)\n"
-      "  --require-clear     return no grasp rather than one that goes more than 2 mm into the object\n"
+      "  --require-clear     return no grasp rather than one that goes more than 0.5 mm into the object\n"
       "                      as the planner completed it (the reason gives the shallowest)\n"
       "  --hidden-contacts   when the seen side gives no clear grasp, search the hidden back too (the\n"
       "                      view completed by symmetry); a grasp may then touch points not in the cloud\n"
