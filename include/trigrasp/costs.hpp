@@ -123,10 +123,9 @@ concept ShapeCostPolicy = requires(const P& p, const Triplet& t, double mu, int 
   { p(t, mu, m) } -> std::convertible_to<double>;
 };
 
-/// A shape-cost policy that also favours triplets near the object's top: ShapeCost's s(T), times
-/// shape_weight, plus
-/// `weight` per metre that the contacts' mean height (along `up`, unit, in the contacts' frame)
-/// lies below `top - band`. A hand that takes an object near its top comes from above and keeps
+/// A shape-cost policy that also favours triplets near the object's top: ShapeCost's s(T) times
+/// shape_weight, plus `weight` per metre that the contacts' mean height (along `up`, unit, in the
+/// contacts' frame) lies below `top - band`. A hand that takes an object near its top comes from above and keeps
 /// clear of what lies below and behind, which a single view does not show
 /// (PlanOptions::near_top_search). Units: metres; `weight` is in cost per metre (s is in radians).
 template <ShapeCostPolicy ShapeCost = HandShapeCost>
