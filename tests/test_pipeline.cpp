@@ -111,6 +111,33 @@ bool same_grasp(const Grasp& a, const Grasp& b) {
          a.hand_joints == b.hand_joints && a.arm_joints == b.arm_joints;
 }
 
+// A fallback search (hidden_contacts, near_top_search) runs only when the first grasps give none
+// that stays clear (and, with `robust_too`, is robust): on spheres placed where the plain plan's
+// best is such a grasp, switching the fallback on (`turn_on`) must leave the plan as it was.
+// Returns on how many placements it compared.
+template <class TurnOn>
+int fallback_leaves_clear_plans_unchanged(TurnOn turn_on, bool robust_too) {
+  int compared = 0;
+  for (const Eigen::Vector3d& place : std::vector<Eigen::Vector3d>{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}}) {
+    const Scene sphere = sphere_at(place);
+    const auto sphere_view = view_of(sphere.shape, place);
+    PlanOptions so = options_for(sphere, place);
+    so.time_budget = 30.0;
+    so.hand_ik.time_budget = 30.0;
+    so.arm_ik.time_budget = 30.0;
+    so.hand_ik.phalanx_clearance = true;
+    const PlanResult plain = plan(sphere_view.points, so);
+    if (!plain.found() || !plain.best().clear || (robust_too && !plain.best().robust)) continue;
+    ++compared;
+    turn_on(so);
+    const PlanResult with_fallback = plan(sphere_view.points, so);
+    REQUIRE(with_fallback.found());
+    CHECK(same_grasp(with_fallback.best(), plain.best()));
+    CHECK(with_fallback.grasps.size() == plain.grasps.size());
+  }
+  return compared;
+}
+
 }  // namespace
 
 TEST_CASE("plan: grasps on single views of a sphere, a box and a cylinder at six places, confirmed independently") {
@@ -604,25 +631,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   CHECK(is_force_closure(truth, o.mu));
 
   // Where the view's own triplets give a clear grasp, hidden_contacts changes nothing.
-  int compared = 0;
-  for (const Eigen::Vector3d& place : std::vector<Eigen::Vector3d>{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}}) {
-    const Scene sphere = sphere_at(place);
-    const auto sphere_view = view_of(sphere.shape, place);
-    PlanOptions so = options_for(sphere, place);
-    so.time_budget = 30.0;
-    so.hand_ik.time_budget = 30.0;
-    so.arm_ik.time_budget = 30.0;
-    so.hand_ik.phalanx_clearance = true;
-    const PlanResult plain = plan(sphere_view.points, so);
-    if (!plain.found() || !plain.best().clear) continue;
-    ++compared;
-    so.hidden_contacts = true;
-    const PlanResult with_hidden = plan(sphere_view.points, so);
-    REQUIRE(with_hidden.found());
-    CHECK(same_grasp(with_hidden.best(), plain.best()));
-    CHECK(with_hidden.grasps.size() == plain.grasps.size());
-  }
-  CHECK(compared >= 1);
+  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.hidden_contacts = true; }, false) >= 1);
 }
 
 // near_top_search runs only when nothing solved so far stays clear; max_intrusion = -1 m makes
@@ -667,25 +676,7 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
   CHECK(scenes_with_new >= 2);
 
   // With a clear, robust grasp among the first, near_top_search changes nothing.
-  int compared = 0;
-  for (const Eigen::Vector3d& place : std::vector<Eigen::Vector3d>{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}}) {
-    const Scene scene = sphere_at(place);
-    const auto view = view_of(scene.shape, place);
-    PlanOptions o = options_for(scene, place);
-    o.hand_ik.phalanx_clearance = true;
-    o.time_budget = 30.0;
-    o.hand_ik.time_budget = 30.0;
-    o.arm_ik.time_budget = 30.0;
-    const PlanResult plain = plan(view.points, o);
-    if (!plain.found() || !plain.best().clear || !plain.best().robust) continue;
-    ++compared;
-    o.near_top_search = true;
-    const PlanResult r = plan(view.points, o);
-    REQUIRE(r.found());
-    CHECK(same_grasp(r.best(), plain.best()));
-    CHECK(r.grasps.size() == plain.grasps.size());
-  }
-  CHECK(compared >= 1);
+  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.near_top_search = true; }, true) >= 1);
 
   for (const double bad : {-0.01, std::numeric_limits<double>::infinity()}) {
     PlanOptions o;

@@ -769,27 +769,34 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   for (const auto& r : result.searches) {
     if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
   }
+  // A further search over `over` with `objective_again`, after the first: its budget a share of
+  // what is left, its time and stops counted with the first's, and its triplets that `keep`
+  // admits appended to the candidates (marked near_top as asked). Returns how many it appended.
+  auto search_again = [&](const ContactSet& over, const auto& objective_again, auto keep, bool near_top) -> std::size_t {
+    const auto ts = Clock::now();
+    SearchOptions again = so;
+    again.time_budget = std::max(1e-4, remaining() * options.search_fraction);
+    auto more = search_shapes(configured, over, objective_again, shapes, again, options.threads == 0 ? 0 : options.threads);
+    result.seconds.search += since(ts);
+    const std::size_t before = candidates.size();
+    for (const auto& r : more) {
+      if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
+      for (const auto& b : r.best) {
+        if (keep(b)) candidates.push_back({b.indices, r.desired_shape, b.evaluation, near_top});
+      }
+    }
+    result.searches.insert(result.searches.end(), more.begin(), more.end());
+    return candidates.size() - before;
+  };
   // With hidden_contacts: the search again over the completed view, its triplets with a hidden
   // contact appended; done when the view's own give no clear usable grasp (or none at all).
   bool hidden_searched = false;
   auto search_hidden = [&]() -> std::size_t {
     if (!with_hidden || hidden_searched || remaining() <= 0.0) return 0;
     hidden_searched = true;
-    const auto th = Clock::now();
-    SearchOptions sh = so;
-    sh.time_budget = std::max(1e-4, remaining() * options.search_fraction);
-    auto more = search_shapes(configured, *with_hidden, objective, shapes, sh, options.threads == 0 ? 0 : options.threads);
-    result.seconds.search += since(th);
-    const std::size_t before = candidates.size();
-    for (const auto& r : more) {
-      if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
-      for (const auto& b : r.best) {
-        if (std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return i >= contacts.size(); }))
-          candidates.push_back({b.indices, r.desired_shape, b.evaluation});
-      }
-    }
-    result.searches.insert(result.searches.end(), more.begin(), more.end());
-    return candidates.size() - before;
+    return search_again(*with_hidden, objective, [&](const ScoredTriplet& b) {
+      return std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return i >= contacts.size(); });
+    }, false);
   };
   // With near_top_search: the search again over the same contacts, favouring triplets near the
   // view's top (NearTopPreference); its triplets not already candidates are appended.
@@ -810,21 +817,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     near_top.shape_cost.band = options.near_top_band;
     near_top.shape_cost.shape_weight = objective.weight;
     near_top.shape_cost.weight = options.near_top_weight;
-    const auto tt = Clock::now();
-    SearchOptions st = so;
-    st.time_budget = std::max(1e-4, remaining() * options.search_fraction);
-    auto more = search_shapes(configured, searched, near_top, shapes, st, options.threads == 0 ? 0 : options.threads);
-    result.seconds.search += since(tt);
-    const std::size_t before = candidates.size();
-    for (const auto& r : more) {
-      if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
-      for (const auto& b : r.best) {
-        const bool known = std::any_of(candidates.begin(), candidates.end(), [&](const Candidate& c) { return c.indices == b.indices; });
-        if (!known) candidates.push_back({b.indices, r.desired_shape, b.evaluation, true});
-      }
-    }
-    result.searches.insert(result.searches.end(), more.begin(), more.end());
-    return candidates.size() - before;
+    return search_again(searched, near_top, [&](const ScoredTriplet& b) {
+      return std::none_of(candidates.begin(), candidates.end(), [&](const Candidate& c) { return c.indices == b.indices; });
+    }, true);
   };
   if (candidates.empty()) first_candidates = search_hidden();
   if (candidates.empty()) {
