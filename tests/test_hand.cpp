@@ -76,6 +76,33 @@ TEST_CASE("surface model: signed distance of a sampled sphere against the exact 
   CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, SurfaceModel::kMaxNeighbours + 1), std::invalid_argument);
 }
 
+TEST_CASE("surface model: the bounded signed distance keeps the inside of a sampled sphere and puts a point beside a patch outside") {
+  // Inside a closed sampled surface it is the signed distance, down to the very centre.
+  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
+  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);
+  Rng rng(7);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Eigen::Vector3d x = c + (0.04 * rng.uniform() + 0.0001) * u;  // anywhere inside
+    CHECK(sphere.bounded_signed_distance(x, sphere.bandwidth()) == sphere.signed_distance(x));
+  }
+  CHECK(sphere.bounded_signed_distance(c, 0.01) == doctest::Approx(-0.04).epsilon(0.02));
+  // A 4 cm square patch in z = 0, sampled every 2.5 mm, normals +z. Below its middle a point is
+  // inside, as deep as it lies; 6 cm to the side and 3 cm below the plane the planes still say 3
+  // cm deep, but the nearest sample is sqrt(4^2 + 3^2) = 5 cm away: it lies beyond the edge.
+  std::vector<Eigen::Vector3d> points, normals;
+  for (int i = -8; i <= 8; ++i)
+    for (int j = -8; j <= 8; ++j) {
+      points.emplace_back(0.0025 * i, 0.0025 * j, 0.0);
+      normals.push_back(Eigen::Vector3d::UnitZ());
+    }
+  const SurfaceModel patch(points, normals, 0.01);
+  CHECK(patch.bounded_signed_distance(Eigen::Vector3d(0.0, 0.0, -0.003), 0.01) == doctest::Approx(-0.003).epsilon(1e-6));
+  const Eigen::Vector3d beside(0.06, 0.0, -0.03);
+  CHECK(patch.signed_distance(beside) == doctest::Approx(-0.03).epsilon(1e-6));
+  CHECK(patch.bounded_signed_distance(beside, 0.01) == doctest::Approx(0.05 - 0.01).epsilon(1e-9));
+}
+
 TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TRIGRASP_TEST_HANDS) {
   static_assert(HandModel<H>);
   const H hand;

@@ -572,7 +572,9 @@ Ellipsoid cloud_ellipsoid(const Cloud& cloud, const Eigen::Isometry3d& to_root, 
 /// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
 /// ellipsoid (metres, along the ray from its centre; <= 0: clear). The capsules that end at a
 /// pad centre are left out: the pads touch the object by design.
-/// With `surface`, the depth is measured from it (its signed distance) instead of the ellipsoid.
+/// With `surface`, the depth is measured from it instead of the ellipsoid: its signed distance,
+/// bounded so that a capsule point beyond the sampled surface's edge counts outside
+/// (SurfaceModel::bounded_signed_distance, with the samples' spacing, the voxel leaf).
 template <class Hand>
 double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
                          const SurfaceModel* surface = nullptr) {
@@ -585,7 +587,7 @@ double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const 
     for (int k = 0; k <= steps; ++k) {
       const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
       if (surface) {
-        worst = std::max(worst, c.radius - surface->signed_distance(p));
+        worst = std::max(worst, c.radius - surface->bounded_signed_distance(p, surface->bandwidth()));
         continue;
       }
       const double r = (p - object.centre).norm();

@@ -20,6 +20,7 @@
 #include <array>
 #include <cmath>
 #include <memory>
+#include <utility>
 #include <vector>
 
 namespace trigrasp {
@@ -49,9 +50,29 @@ class SurfaceModel {
   }
 
   std::size_t size() const { return data_->points.size(); }
+  double bandwidth() const { return bandwidth_; }  ///< metres
 
-  /// Signed distance (m, > 0 outside) of x and, when `gradient` is given, its gradient.
+  /// Signed distance (m, > 0 outside) of x and, when `gradient` is given, its gradient. Far
+  /// from the samples it extrapolates their planes: a point well beside a face, below its plane,
+  /// comes out inside (see bounded_signed_distance).
   double signed_distance(const Eigen::Vector3d& x, Eigen::Vector3d* gradient = nullptr) const {
+    return signed_distance_and_nearest(x, gradient).first;
+  }
+
+  /// signed_distance for measuring how deep a point is, not for optimising (it jumps): a point the
+  /// planes put inside at depth h, but farther than h + `spacing` (m) from every sample, lies beyond
+  /// the sampled surface's edge rather than inside it (inside a surface sampled at least every
+  /// `spacing`, some sample lies within that of the nearest surface point, so within h + spacing),
+  /// and then counts as outside, at its distance to the nearest sample less `spacing`. On the
+  /// soup can's completed views, palm points 9 cm from any sample came out 5 cm deep without it.
+  double bounded_signed_distance(const Eigen::Vector3d& x, double spacing) const {
+    const auto [sd, nearest] = signed_distance_and_nearest(x, nullptr);
+    return sd < 0.0 && nearest - spacing > -sd ? nearest - spacing : sd;
+  }
+
+ private:
+  // The signed distance (gradient when asked) and the distance to the nearest sample.
+  std::pair<double, double> signed_distance_and_nearest(const Eigen::Vector3d& x, Eigen::Vector3d* gradient) const {
     // The hand IK asks this for every clearance point at every evaluation: no allocation.
     std::array<std::size_t, kMaxNeighbours> near{};
     std::array<double, kMaxNeighbours> near_d2{};
@@ -77,10 +98,9 @@ class SurfaceModel {
     }
     const double sd = num / wsum;
     if (gradient) *gradient = (dnum - sd * dw_sum) / wsum;
-    return sd;
+    return {sd, std::sqrt(d0)};
   }
 
- private:
   struct Data {
     std::vector<Eigen::Vector3d> points, normals;
     std::unique_ptr<KdTree<std::vector<Eigen::Vector3d>>> tree;  // refers to `points`: Data never moves
