@@ -76,7 +76,7 @@ TEST_CASE("surface model: signed distance of a sampled sphere against the exact 
   CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, SurfaceModel::kMaxNeighbours + 1), std::invalid_argument);
 }
 
-TEST_CASE("surface model: the bounded signed distance keeps the inside of a sampled sphere and puts a point beside a patch outside") {
+TEST_CASE("surface model: the bounded signed distance keeps a sampled sphere's inside and puts points beside a patch at least their nearest sample's distance less the spacing out") {
   // Inside a closed sampled surface it is the signed distance, down to the very centre.
   const Eigen::Vector3d c(-0.3, 0.0, 0.0);
   const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);
@@ -101,6 +101,21 @@ TEST_CASE("surface model: the bounded signed distance keeps the inside of a samp
   const Eigen::Vector3d beside(0.06, 0.0, -0.03);
   CHECK(patch.signed_distance(beside) == doctest::Approx(-0.03).epsilon(1e-6));
   CHECK(patch.bounded_signed_distance(beside, 0.01) == doctest::Approx(0.05 - 0.01).epsilon(1e-9));
+  // 6 cm beside it and 1 cm above its plane the planes say 1 cm out; the nearest sample is
+  // sqrt(4^2 + 1^2) cm away, so the surface is at least that less the spacing away.
+  const Eigen::Vector3d above_beside(0.06, 0.0, 0.01);
+  CHECK(patch.signed_distance(above_beside) == doctest::Approx(0.01).epsilon(1e-6));
+  CHECK(patch.bounded_signed_distance(above_beside, 0.01) == doctest::Approx(std::hypot(0.04, 0.01) - 0.01).epsilon(1e-9));
+  // Above the patch's middle the plane is right and is kept.
+  CHECK(patch.bounded_signed_distance(Eigen::Vector3d(0.0, 0.0, 0.004), 0.01) == doctest::Approx(0.004).epsilon(1e-6));
+  // Outside the sphere it never exceeds the true distance by more than the planes do.
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const double r = 0.04 + 0.06 * rng.uniform() + 0.0005;
+    const double bounded = sphere.bounded_signed_distance(c + r * u, 0.01);
+    CHECK(bounded > 0.0);
+    CHECK(bounded <= std::max(sphere.signed_distance(c + r * u), r - 0.04) + 1e-12);
+  }
 }
 
 TEST_CASE_TEMPLATE("fingertip Jacobians match central finite differences", H, TRIGRASP_TEST_HANDS) {

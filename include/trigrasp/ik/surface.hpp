@@ -59,15 +59,18 @@ class SurfaceModel {
     return signed_distance_and_nearest(x, gradient).first;
   }
 
-  /// signed_distance for measuring how deep a point is, not for optimising (it jumps): a point the
-  /// planes put inside at depth h, but farther than h + `spacing` (m) from every sample, lies beyond
-  /// the sampled surface's edge rather than inside it (inside a surface sampled at least every
-  /// `spacing`, some sample lies within that of the nearest surface point, so within h + spacing),
-  /// and then counts as outside, at its distance to the nearest sample less `spacing`. On the
-  /// soup can's completed views, palm points 9 cm from any sample came out 5 cm deep without it.
+  /// signed_distance for measuring how far a point is from the surface, not for optimising (it
+  /// jumps). On a surface sampled at least every `spacing` (m), every surface point has a sample
+  /// within `spacing`, so a point farther than d from every sample is at least d - spacing from
+  /// the surface. When the planes put the point closer than that, they are extrapolated beyond
+  /// the sampled surface's edge, and the point counts as outside at d - spacing: a point the
+  /// planes put inside at depth h but farther than h + spacing from every sample lies beyond the
+  /// edge rather than inside, and one they put just outside lies at least d - spacing out. On
+  /// the soup can's completed views, palm points 9 cm from any sample came out 5 cm deep, and
+  /// points 5 cm above its lid 3 mm outside, by the planes alone.
   double bounded_signed_distance(const Eigen::Vector3d& x, double spacing) const {
     const auto [sd, nearest] = signed_distance_and_nearest(x, nullptr);
-    return sd < 0.0 && nearest - spacing > -sd ? nearest - spacing : sd;
+    return std::abs(sd) < nearest - spacing ? nearest - spacing : sd;
   }
 
  private:
