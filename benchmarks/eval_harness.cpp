@@ -15,6 +15,7 @@
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
+//                                    [--mirror-outset M]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -45,7 +46,8 @@
 // --near-top, --near-top-band, --near-top-weight: PlanOptions::near_top_search (off; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
 // and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.0005 m: a
-// grasp deeper into the planner's completed object counts as intruding).
+// grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
+// PlanOptions::mirror_outset (0.002 m: mirrored contacts moved out along their normals).
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -95,6 +97,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.hand_arm_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top")) options.plan.near_top_search = true;
+    else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.near_top_band = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.near_top_weight = std::atof(argv[++i]);

@@ -336,6 +336,74 @@ TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on 
   }
 }
 
+// The top's outline against analytic shapes at 8 headings: a lying box's and a standing can's
+// top are flat and their outline's middle lies over the true axis; a sphere's cap is not flat.
+// With the contacts' own weighting the box's and the can's axes erred by 2.3 mm (mean), against
+// 1.1 and 0.4 mm with the outline.
+TEST_CASE("flat_top: a box's and a can's top outline is flat and centred on the true axis, a sphere's cap is round") {
+  const Eigen::Vector3d centre(-0.3, 0.02, -0.05);
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  const eval::HarnessOptions harness;
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  for (const int shape : {0, 1, 2}) {
+    double worst_error = 0.0, worst_flatness = 1.0, best_flatness = 0.0;
+    double mean_axis_error = 0.0;
+    for (int k = 0; k < 8; ++k) {
+      sensor::Box box;  // the gelatin box's size, lying flat, turned by the heading
+      box.centre = centre;
+      box.rotation = Eigen::AngleAxisd(0.25 * std::numbers::pi * k + 0.1, up).toRotationMatrix();
+      box.half_extents = Eigen::Vector3d(0.0445, 0.0365, 0.014);
+      const sensor::Cylinder can{centre - Eigen::Vector3d(0, 0, 0.051), up, 0.0335, 0.102};
+      const sensor::Sphere sphere{centre, 0.037};
+      const std::vector<sensor::Shape> shapes = shape == 0 ? std::vector<sensor::Shape>{box}
+                                                : shape == 1 ? std::vector<sensor::Shape>{can}
+                                                             : std::vector<sensor::Shape>{sphere};
+      const sensor::View view = sensor::render(shapes, camera, harness.noise, 1000 * static_cast<std::uint64_t>(k) + 1);
+      REQUIRE(view.points.size() > 500);
+      const Eigen::Vector3d toward = (centre - camera.position).normalized();
+      const auto top = detail::flat_top(view.points, up, toward);
+      REQUIRE(top.has_value());
+      worst_flatness = std::min(worst_flatness, top->flatness);
+      best_flatness = std::max(best_flatness, top->flatness);
+      const Eigen::Vector2d error = (top->middle - centre).head<2>();
+      worst_error = std::max(worst_error, error.norm());
+      // The completion's axis with the outline, against the same truth.
+      const auto contacts = view_contacts(view, camera);
+      const detail::CompletedView c = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position, contacts, up);
+      mean_axis_error += (c.symmetry.centre - centre).head<2>().norm() / 8.0;
+    }
+    MESSAGE(std::string(shape == 0 ? "box" : shape == 1 ? "can" : "sphere") << ": flatness " << worst_flatness << " to " << best_flatness
+            << ", outline middle off the axis by at most " << worst_error * 1e3 << " mm, the completion's axis by "
+            << mean_axis_error * 1e3 << " mm (mean)");
+    if (shape < 2) {
+      CHECK(worst_flatness == 1.0);
+      CHECK(worst_error < 0.002);
+      CHECK(mean_axis_error < 0.0015);
+    } else {
+      CHECK(best_flatness == 0.0);  // the sphere keeps the contacts' own weighting
+    }
+  }
+}
+
+// A mirrored contact with an outset lies that much farther out: on a cylinder's half turn about
+// its axis, at the radius plus the outset, its normal still radial.
+TEST_CASE("ViewSymmetry moves a mirrored contact out along its mirrored normal by the outset") {
+  detail::ViewSymmetry s;
+  s.centre = Eigen::Vector3d(-0.3, 0.0, 0.1);
+  s.axis = Eigen::Vector3d::UnitZ();
+  for (int k = 0; k < 12; ++k) {
+    const double a = 0.5 * k;
+    const Eigen::Vector3d radial(std::cos(a), std::sin(a), 0.0);
+    const Contact c{s.centre + 0.0335 * radial + Eigen::Vector3d(0, 0, 0.01 * k), radial};
+    const Contact m = s.mirror(c, 0.002);
+    const Eigen::Vector3d from_axis = m.position - s.centre;
+    CHECK(std::hypot(from_axis.x(), from_axis.y()) == doctest::Approx(0.0355).epsilon(1e-9));
+    CHECK(from_axis.z() == doctest::Approx(0.01 * k).epsilon(1e-9));
+    CHECK((m.normal + radial).norm() < 1e-12);  // the far side, facing away
+    CHECK((s.mirror(c).position - (m.position - 0.002 * m.normal)).norm() < 1e-12);
+  }
+}
+
 TEST_CASE("the harness uniform triplet rank lies between 0 and 1, is the same for the same area, and is evenly spread over areas") {
   const eval::UniformTripletRank rank;
   std::array<int, 10> bins{};

@@ -222,6 +222,13 @@ struct PlanOptions {
   /// below it the symmetry itself is wrong (a mug's handle, a lying banana), and even the
   /// possible mirrors are far from the true back.
   double min_possible_mirrors = 0.8;
+  /// metres: each mirrored contact is moved this far out along its mirrored normal. The mirror
+  /// errs by its axis' error twice over, and the two ways of erring are not alike: a finger aimed
+  /// a little short of the true back still touches it, one aimed beyond it goes into the object
+  /// (the judge allows a pad 5 mm off the surface, a capsule 2 mm into it). On the harness's best
+  /// row (trigrasp_eval --clearance --reserve 4 --hidden --near-top --seeds 6): 236 of 288 with
+  /// 2 mm, 212 without (the soup can 28 and 13 of 48, the gelatin box 33 and 20).
+  double mirror_outset = 0.002;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -269,6 +276,8 @@ struct PlanOptions {
     detail::require_non_negative(w, "near_top_weight", near_top_weight);
     if (!(min_possible_mirrors >= 0.0 && min_possible_mirrors <= 1.0))
       detail::throw_invalid(w, "min_possible_mirrors", min_possible_mirrors, "must be in [0, 1]");
+    if (!(mirror_outset >= 0.0 && mirror_outset < 0.05))
+      detail::throw_invalid(w, "mirror_outset", mirror_outset, "must be in [0, 0.05) metres");
     if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
     if (reserve_triplets_per_shape > 100) detail::throw_invalid(w, "reserve_triplets_per_shape", reserve_triplets_per_shape, "must be at most 100");
     detail::require_positive(w, "time_budget", time_budget);
@@ -386,6 +395,11 @@ struct ViewSymmetry {
 
   Eigen::Vector3d mirror_direction(const Eigen::Vector3d& d) const { return -d + 2.0 * d.dot(axis) * axis; }
   Eigen::Vector3d mirror(const Eigen::Vector3d& p) const { return centre + mirror_direction(p - centre); }
+  /// A contact's mirror, moved `outset` metres out along its mirrored normal (PlanOptions::mirror_outset).
+  Contact mirror(const Contact& c, double outset = 0.0) const {
+    const Eigen::Vector3d normal = mirror_direction(c.normal);
+    return {mirror(c.position) + outset * normal, normal};
+  }
 };
 
 /// The view as the sensor saw it: for each direction from the viewpoint (cells of `cell` metres
@@ -467,6 +481,68 @@ struct CompletedView {
 /// moved by less than 0.15 mm (0.95, 1.55, 0.95 mm before).
 inline constexpr double kTopFaceWeight = 3.0;
 
+/// A flat top's outline (FlatTop): the view's points within kFlatTopBand (metres) of its top
+/// (the 99.5th percentile of heights), their extent trimmed by kFlatTopTrim at each end, and
+/// the band counts as flat when doubling it widens the outline by less than kFlatTopFlat (a
+/// box's, a can's or a mug's rim: 0.93-1.08 on the harness; a sphere's cap grows by sqrt 2, the
+/// apple's and the orange's 1.32-1.52). There the top face weighs kFlatTopWeight per unit of
+/// (n.up)^8 instead of kTopFaceWeight, at the outline's middle instead of its contacts'.
+inline constexpr double kFlatTopBand = 0.005, kFlatTopTrim = 0.005, kFlatTopWeight = 6.0;
+inline constexpr double kFlatTopFlat = 1.1, kFlatTopRound = 1.2;  ///< fully flat below, not at all above
+
+/// The horizontal middle of a view's top face, from its outline rather than from its contacts.
+/// The contacts' normals are estimated over a fingertip-sized neighbourhood: along the top's
+/// front edge the neighbourhood takes in the front face and the normals bend toward the camera,
+/// while along its back edge (whose back face is hidden) they stay upright. Weighted by their
+/// normals, the contacts put the middle behind the true one (the gelatin box's axis 1.3 mm too
+/// far from the camera, the mirrored back 2.6 mm beyond the true back); the outline's two ends
+/// are both sharp. On the harness's views (8 headings x 3 seeds, the contacts before pad_fits)
+/// the mean horizontal axis error fell from 0.67 to 0.24 mm (soup can) and from 1.88 to 1.40 mm
+/// (gelatin box, now 1.1 mm toward the camera rather than 1.0 mm away from it).
+struct FlatTop {
+  Eigen::Vector3d middle = Eigen::Vector3d::Zero();  ///< root frame, metres, at the top's height
+  double flatness = 0.0;                             ///< 1: flat (kFlatTopFlat), 0: round (kFlatTopRound)
+};
+
+/// `points` (root frame), `up` (unit), `view` (unit, the sensor's direction); none when fewer
+/// than 10 points lie in the band.
+inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up, const Eigen::Vector3d& view) {
+  if (points.size() < 20) return std::nullopt;
+  std::vector<double> height(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) height[i] = points[i].dot(up);
+  const auto k = static_cast<std::size_t>(0.995 * static_cast<double>(height.size() - 1));
+  std::nth_element(height.begin(), height.begin() + static_cast<std::ptrdiff_t>(k), height.end());
+  const double top = height[k];
+  // Along the viewing direction (where the bias lies) and across it, both horizontal.
+  Eigen::Vector3d along = view - view.dot(up) * up;
+  along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
+  const Eigen::Vector3d across = up.cross(along);
+  std::vector<double> x_along, x_across, x_across_deeper;
+  for (const auto& q : points) {
+    const double h = q.dot(up);
+    if (h >= top - 2.0 * kFlatTopBand) x_across_deeper.push_back(q.dot(across));
+    if (h < top - kFlatTopBand) continue;
+    x_along.push_back(q.dot(along));
+    x_across.push_back(q.dot(across));
+  }
+  if (x_along.size() < 10) return std::nullopt;
+  auto extent = [](std::vector<double>& x) {
+    const auto lo = static_cast<std::size_t>(kFlatTopTrim * static_cast<double>(x.size() - 1)), hi = x.size() - 1 - lo;
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(lo), x.end());
+    const double low = x[lo];
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(hi), x.end());
+    return std::pair{low, x[hi]};
+  };
+  const auto [a0, a1] = extent(x_along);
+  const auto [c0, c1] = extent(x_across);
+  const auto [d0, d1] = extent(x_across_deeper);
+  const double widening = (d1 - d0) / std::max(1e-6, c1 - c0);
+  FlatTop out;
+  out.middle = 0.5 * (a0 + a1) * along + 0.5 * (c0 + c1) * across + top * up;
+  out.flatness = std::clamp((kFlatTopRound - widening) / (kFlatTopRound - kFlatTopFlat), 0.0, 1.0);
+  return out;
+}
+
 /// Completes a single view (paper: the view shows only the object's front; a palm kept outside
 /// the front's own ellipsoid, flat and in front of the true centre, can sit inside the unseen
 /// back). `up` (root frame) is the support's upward normal.
@@ -491,7 +567,8 @@ inline constexpr double kTopFaceWeight = 3.0;
 /// `up` (a body of revolution's all pass through its axis), plus, for normals along `up` (a top
 /// face), their points' horizontal middle, weighted by kTopFaceWeight (n.up)^8 so that a
 /// sphere's oblique upper normals, whose visible points lean toward the camera, count little;
-/// pulled toward the rim estimate ten times more softly than the 3-D fit. In 3-D the lines of a
+/// pulled toward the rim estimate ten times more softly than the 3-D fit. A flat top (FlatTop:
+/// a box's, a can's lid) weighs at its outline's middle instead. In 3-D the lines of a
 /// standing can's rim (leaning 45 degrees) meet the axis higher than its side's, and the
 /// silhouette's normals lean toward the camera: the mirrored contacts of the shared soup-can
 /// views lay 6.1 mm from the mesh (mean of the views' medians) by point reflection, 0.9 mm by
@@ -520,6 +597,8 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
   const Eigen::Vector3d rim_centre = mean + std::max(0.0, depth[k99]) * view;
   const Eigen::Vector3d u = up.norm() > 1e-12 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d::Zero();
 
+  const std::optional<FlatTop> top = u.norm() > 0.0 ? flat_top(points, u, view) : std::nullopt;
+  const double flatness = top ? top->flatness : 0.0;
   // min sum_i |(I - n_i n_i^T)(c - p_i)|^2 + pull |c - rim_centre|^2 in 3-D; across `up`, each
   // term's horizontal block with the weight along `up` replaced, and c's height left free.
   auto fit_centre = [&](bool across_up, double pull_per_normal) {
@@ -532,14 +611,21 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
       a += u * u.transpose();
       b += u * u.dot(rim_centre);
     }
+    double flat_top_weight = 0.0;
     for (const Contact& c : normals_root) {
       Eigen::Matrix3d lines = Eigen::Matrix3d::Identity() - c.normal * c.normal.transpose();
       if (across_up) {
         const Eigen::Vector3d m = p * c.normal;
-        lines = (m.squaredNorm() + kTopFaceWeight * std::pow(std::abs(c.normal.dot(u)), 8)) * p - m * m.transpose();
+        const double upright = std::pow(std::abs(c.normal.dot(u)), 8);
+        flat_top_weight += flatness * kFlatTopWeight * upright;
+        lines = (m.squaredNorm() + (1.0 - flatness) * kTopFaceWeight * upright) * p - m * m.transpose();
       }
       a += lines;
       b += lines * c.position;
+    }
+    if (flat_top_weight > 0.0) {
+      a += flat_top_weight * p;
+      b += flat_top_weight * p * top->middle;
     }
     const Eigen::Vector3d fitted = a.ldlt().solve(b);
     return fitted.allFinite() && (fitted - mean).dot(p * view) > 0.0 ? fitted : rim_centre;
@@ -697,7 +783,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   if (clearance_surface || options.hidden_contacts) {
     mirrors.reserve(contacts.size());
     for (const Contact& c : contacts.contacts()) {
-      mirrors.push_back({completed.symmetry.mirror(c.position), completed.symmetry.mirror_direction(c.normal)});
+      mirrors.push_back(completed.symmetry.mirror(c, options.mirror_outset));
       const bool possible = !options.check_mirrors || completed.depth.could_be_hidden(mirrors.back().position, options.voxel_leaf);
       mirror_possible.push_back(possible);
       possible_mirrors += possible;
