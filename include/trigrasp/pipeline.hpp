@@ -504,15 +504,18 @@ struct FlatTop {
   double flatness = 0.0;                             ///< 1: flat (kFlatTopFlat), 0: round (kFlatTopRound)
 };
 
-/// `points` (root frame), `up` (unit), `view` (unit, the sensor's direction); none when fewer
-/// than 10 points lie in the band.
+/// `points` (root frame), `up` (unit), `view` (unit, the sensor's direction); none for fewer
+/// than 20 points, or when fewer than 10 lie in the band.
 inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up, const Eigen::Vector3d& view) {
   if (points.size() < 20) return std::nullopt;
+  // The k-th smallest of x (x reordered).
+  auto kth = [](std::vector<double>& x, std::size_t k) {
+    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
+    return x[k];
+  };
   std::vector<double> height(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) height[i] = points[i].dot(up);
-  const auto k = static_cast<std::size_t>(0.995 * static_cast<double>(height.size() - 1));
-  std::nth_element(height.begin(), height.begin() + static_cast<std::ptrdiff_t>(k), height.end());
-  const double top = height[k];
+  const double top = kth(height, static_cast<std::size_t>(0.995 * static_cast<double>(height.size() - 1)));
   // Along the viewing direction (where the bias lies) and across it, both horizontal.
   Eigen::Vector3d along = view - view.dot(up) * up;
   along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
@@ -526,12 +529,10 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
     x_across.push_back(q.dot(across));
   }
   if (x_along.size() < 10) return std::nullopt;
-  auto extent = [](std::vector<double>& x) {
-    const auto lo = static_cast<std::size_t>(kFlatTopTrim * static_cast<double>(x.size() - 1)), hi = x.size() - 1 - lo;
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(lo), x.end());
-    const double low = x[lo];
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(hi), x.end());
-    return std::pair{low, x[hi]};
+  auto extent = [&kth](std::vector<double>& x) {
+    const auto lo = static_cast<std::size_t>(kFlatTopTrim * static_cast<double>(x.size() - 1));
+    const double low = kth(x, lo);
+    return std::pair{low, kth(x, x.size() - 1 - lo)};
   };
   const auto [a0, a1] = extent(x_along);
   const auto [c0, c1] = extent(x_across);
