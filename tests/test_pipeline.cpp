@@ -575,6 +575,48 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
 }
 
+TEST_CASE("plan: deferring the hand-arm rounds of intruding grasps changes no answer when there is time") {
+  // defer_intruding_reach only reorders work: a clear grasp is solved as before, and when none
+  // is found the deferred tasks are solved again in full. With no deadline the best grasp is
+  // the same, and without a clear grasp every grasp is; with one, the deferred intruding grasps
+  // are left unreached (that is the time saved).
+  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
+  int views_with_clear = 0, views_without = 0, left_unreached = 0;
+  for (const bool cylinder : {false, true}) {
+    for (const auto& place : places) {
+      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
+      const auto view = view_of(scene.shape, place);
+      PlanOptions o = options_for(scene, place);
+      o.time_budget = 30.0;  // no deadline may decide anything here
+      o.hand_ik.time_budget = 30.0;
+      o.arm_ik.time_budget = 30.0;
+      o.hand_ik.phalanx_clearance = true;
+      o.reserve_triplets_per_shape = 2;
+      o.defer_intruding_reach = false;
+      const PlanResult full = plan(view.points, o);
+      o.defer_intruding_reach = true;
+      const PlanResult deferring = plan(view.points, o);
+      CAPTURE(scene.name);
+      REQUIRE(full.grasps.size() == deferring.grasps.size());
+      REQUIRE(full.found() == deferring.found());
+      if (full.found()) CHECK(same_grasp(full.best(), deferring.best()));
+      const bool clear = full.found() && full.best().clear;
+      if (clear) {
+        ++views_with_clear;
+        const auto usable = [](const PlanResult& r) { return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.usable(); }); };
+        CHECK(usable(deferring) <= usable(full));
+        left_unreached += static_cast<int>(usable(full) - usable(deferring));
+      } else {
+        ++views_without;
+        for (std::size_t k = 0; k < full.grasps.size(); ++k) CHECK(same_grasp(full.grasps[k], deferring.grasps[k]));
+      }
+    }
+  }
+  MESSAGE(views_with_clear << " views with a clear grasp (" << left_unreached << " intruding grasps left unreached), " << views_without << " without");
+  CHECK(views_with_clear >= 1);
+  CHECK(left_unreached >= 1);
+}
+
 // A box turned square to the camera shows only its front and its top: at mu = 0.6 no triplet on
 // faces at right angles is force closure. Completed by the half turn about the vertical, its
 // front stands for its back, and a grasp across the box is found, its hidden contact on the true

@@ -229,6 +229,17 @@ struct PlanOptions {
   /// row (trigrasp_eval --clearance --reserve 4 --hidden --near-top --seeds 6): 236 of 288 with
   /// 2 mm, 212 without (the soup can 28 and 13 of 48, the gelatin box 33 and 20).
   double mirror_outset = 0.002;
+  /// With phalanx clearance: a hand solution that goes into the object (deeper than
+  /// max_intrusion) and that the arm does not reach at once is not sent through the hand-arm
+  /// rounds and the joint solve until the whole plan (reserve, hidden back, near top) has found
+  /// no clear grasp; then those tasks are solved again in full. Those rounds took about 60% of
+  /// the IK time on a soup can's view, where nearly every triplet intrudes. With time enough the
+  /// answer is the same; within a budget the time goes to the triplets that may stay clear. On
+  /// the harness's best row (trigrasp_eval --clearance --reserve 4 --hidden --near-top --seeds 6)
+  /// it alone gave 232 of 288 against 236 (noise), median plan 253 ms against 335; with the hand
+  /// IK's six passes (--ik-starts 6), which the time saved pays for within 1 s, 242 (the soup can
+  /// 33 of 48 against 28). Without phalanx clearance nothing is deferred.
+  bool defer_intruding_reach = true;
   /// The front end (sampling, kd-tree, normals) reads at most this many points per second of
   /// time_budget (and never fewer than min_front_end_points): a larger cloud is thinned to every
   /// k-th point, so that a 20 ms budget holds on a million points (10,000 are read). Deterministic: it depends on
@@ -949,7 +960,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const auto hand_iks = std::apply([&](const auto&... ik) { return std::make_tuple(ik.with_options(options.hand_ik)...); }, prepared);
 
   // One task: hand IK of one candidate with one manipulator, then its arm IK.
-  auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task) {
+  // Tasks whose hand went into the object and whose arm did not reach it at once: their
+  // hand-arm rounds wait until no clear grasp is found (defer_intruding_reach).
+  std::vector<char> deferred(all_tasks, 0);
+  auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task, bool chase_reach) {
     using M = std::decay_t<decltype(man)>;
     const Triplet triplet = searched.triplet(cand.indices);
     const auto th = Clock::now();
@@ -1025,6 +1039,19 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
         return false;
       };
       bool reached = offer_to_arm(hand_solutions);
+      // A hand that goes into the object is worth the rounds below only when no clear grasp
+      // turns up: with phalanx clearance they are deferred (they cost most of its time).
+      if (!reached && !chase_reach && g.hand_ik_success) {
+        g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
+        if (g.intrusion > options.max_intrusion) {
+          deferred[task] = 1;
+          g.clear = false;
+          g.clear_required = options.require_clear;
+          arm_seconds[task] += since(ta);
+          solved[task] = std::move(g);
+          return;
+        }
+      }
       // None reachable: restart the hand IK from the pose the arm came closest to, and offer
       // what it finds, up to hand_arm_rounds times. The hand's cheapest pose is often on the far
       // side of the object; the arm's closest approach pulls it round.
@@ -1075,16 +1102,22 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   // Tasks [first, last): tasks differ in length (an unreachable palm pose costs extra rounds),
   // so a shared queue, in task order, keeps both cores busy; each task's result is its own.
-  auto run_tasks = [&](std::size_t first, std::size_t last) {
+  const bool defer = options.defer_intruding_reach && options.hand_ik.phalanx_clearance;
+  auto run_listed = [&](const std::vector<std::size_t>& list, bool chase_reach) {
     const unsigned workers = detail::resolve_threads(options.threads);
-    detail::parallel_for_each_index(last - first, workers, [&](std::size_t i) {
-      const std::size_t task = first + i, c = task / kManipulators, m = task % kManipulators;
+    detail::parallel_for_each_index(list.size(), workers, [&](std::size_t i) {
+      const std::size_t task = list[i], c = task / kManipulators, m = task % kManipulators;
       const double left = remaining();
       if (left <= 0.0) return;
       [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task) : void()), ...);
+        ((I == m ? solve_one(std::get<I>(manipulators), std::get<I>(hand_iks), m, candidates[c], left, task, chase_reach) : void()), ...);
       }(std::index_sequence_for<Manipulators...>{});
     });
+  };
+  auto run_tasks = [&](std::size_t first, std::size_t last) {
+    std::vector<std::size_t> list(last - first);
+    for (std::size_t i = 0; i < list.size(); ++i) list[i] = first + i;
+    run_listed(list, !defer);
   };
   auto clear = [](const Grasp& g) { return g.clear; };
   const std::size_t first_round = first_candidates * kManipulators;
@@ -1105,6 +1138,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   auto solve_appended = [&]() {
     all_tasks = candidates.size() * kManipulators;
     solved.resize(all_tasks);
+    deferred.resize(all_tasks, 0);
     hand_seconds.resize(all_tasks, 0.0);
     arm_seconds.resize(all_tasks, 0.0);
     run_tasks(tasks, all_tasks);
@@ -1112,6 +1146,22 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   if (!clear_one_before(tasks) && search_hidden() > 0) solve_appended();
   if (!clear_one_before(tasks) && search_near_top() > 0) solve_appended();
+  // Still no clear grasp: the deferred tasks solved again in full, their hand-arm rounds too.
+  if (defer && !clear_one_before(tasks) && remaining() > 0.0) {
+    std::vector<std::size_t> list;
+    for (std::size_t task = 0; task < tasks; ++task) {
+      if (deferred[task]) list.push_back(task);
+    }
+    if (!list.empty()) {
+      const std::vector<double> hand_before(hand_seconds), arm_before(arm_seconds);
+      for (std::size_t task : list) arm_seconds[task] = 0.0;
+      run_listed(list, true);
+      for (std::size_t task : list) {  // the time of both attempts counts
+        hand_seconds[task] += hand_before[task];
+        arm_seconds[task] += arm_before[task];
+      }
+    }
+  }
   for (std::size_t task = 0; task < tasks; ++task) {
     const std::size_t first_of_candidate = task - task % kManipulators;
     if (solved[task] && task != first_of_candidate) {
