@@ -15,7 +15,7 @@
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
-//                                    [--mirror-outset M] [--no-defer]
+//                                    [--mirror-outset M] [--no-defer] [--thorough]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -49,7 +49,9 @@
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
 // PlanOptions::mirror_outset (0.002 m: mirrored contacts moved out along their normals).
 // --no-defer: PlanOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
-// the object run at once rather than only when no clear grasp is found).
+// the object run at once rather than only when no clear grasp is found). --thorough:
+// trigrasp::thorough_options (--clearance --reserve 4 --hidden --near-top --ik-starts 6, the
+// best row); options after it override it.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -102,6 +104,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-defer")) options.plan.defer_intruding_reach = false;
+    else if (!std::strcmp(argv[i], "--thorough")) options.plan = trigrasp::thorough_options(options.plan);
     else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.near_top_band = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.near_top_weight = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));

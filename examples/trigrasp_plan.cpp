@@ -45,6 +45,11 @@ void print_help() {
       "  --area-fraction F   the search favours triangles up to F x the hand's largest (default 0.5)\n"
       "  --clearance         keep the palm and phalanges a capsule radius from the object (the view\n"
       "                      completed by symmetry) in the hand IK; slower, fewer grasps into the object\n"
+      "  --ik-starts N       hand IK passes per triplet while none succeeds (default 3; the first\n"
+      "                      from sampled hand configurations, later ones from random joints)\n"
+      "  --thorough          --clearance --reserve 4 --hidden-contacts --near-top --ik-starts 6\n"
+      "                      (trigrasp::thorough_options): the settings that pass most often on the\n"
+      "                      evaluation harness, several times slower; later options override them\n"
       "  --reserve R         keep R more triplets per shape, solved only when no grasp is clear of the\n"
       "                      object and reachable (default 0)\n"
       "                      (slower; grasps that stay clear of the unseen side more often)\n"
@@ -129,6 +134,12 @@ int main(int argc, char** argv) {
       options.mirror_outset = number(i, argc, argv, "--mirror-outset");
     } else if (a == "--near-top") {
       options.near_top_search = true;
+    } else if (a == "--thorough") {
+      options = trigrasp::thorough_options(options);
+    } else if (a == "--ik-starts") {
+      const double n = number(i, argc, argv, "--ik-starts");
+      if (!(n >= 1.0 && n <= 100.0 && n == std::floor(n))) usage_error("--ik-starts is a whole number from 1 to 100");
+      options.hand_ik.starts = static_cast<int>(n);
     } else if (a == "--up") {
       for (int k = 0; k < 3; ++k) options.up[k] = number(i, argc, argv, "--up");
     } else if (a == "--reserve") {

@@ -680,6 +680,55 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
 // every grasp count as intruding, so that it runs on every scene. Its triplets are then searched
 // with NearTopPreference: the grasps it adds must sit higher than those found before it, and
 // those must be the plain plan's, unchanged.
+TEST_CASE("thorough_options: the caller's settings kept, and a box showing two faces grasped across it clear of the true box") {
+  sensor::Box box;
+  box.centre = kObject;
+  box.half_extents = {0.02, 0.03, 0.04};
+  const Scene scene = box_at(kObject);
+  auto box_distance = [&](const Eigen::Vector3d& p) {  // exact signed distance, > 0 outside
+    const Eigen::Vector3d d = (p - box.centre).cwiseAbs() - box.half_extents;
+    const double outside = d.cwiseMax(0.0).norm();
+    return outside > 0.0 ? outside : d.maxCoeff();
+  };
+  PlanOptions mine = options_for(scene);
+  mine.mu = 0.7;
+  mine.seed = 42;
+  mine.time_budget = 30.0;  // no deadline may decide anything here
+  mine.hand_ik.time_budget = 30.0;
+  mine.arm_ik.time_budget = 30.0;
+  const PlanOptions o = thorough_options(mine);
+  CHECK(o.mu == 0.7);
+  CHECK(o.seed == 42);
+  CHECK(o.time_budget == 30.0);
+  CHECK(o.hand_ik.time_budget == 30.0);
+  CHECK(o.hand_ik.phalanx_clearance);
+  CHECK(o.hidden_contacts);
+  CHECK(o.near_top_search);
+  CHECK(o.reserve_triplets_per_shape == 4);
+  CHECK(o.hand_ik.starts == 6);
+  CHECK_NOTHROW(o.validate());
+  const PlanResult r = plan(view_of(box).points, o);
+  REQUIRE(r.found());
+  const Grasp& g = r.best();
+  CHECK(g.usable());
+  CHECK(std::any_of(g.hidden.begin(), g.hidden.end(), [](bool h) { return h; }));
+  for (const auto& pad : g.pad_positions) CHECK(std::abs(box_distance(pad) - kIcubFingertipRadius) < 0.005);
+  auto depth_of = [&](const auto& hand) {  // deepest capsule point into the true box, less its radius
+    const typename HandIk<std::decay_t<decltype(hand)>>::Joints q = g.hand_joints;
+    double worst = -1.0;
+    for (const Capsule& cap : hand.capsules(q)) {
+      for (int k = 0; k <= 20; ++k) worst = std::max(worst, cap.radius - box_distance(g.palm_in_root * (cap.a + (cap.b - cap.a) * (k / 20.0))));
+    }
+    return worst;
+  };
+  const double deepest = g.manipulator == 0 ? depth_of(IcubRightHand{}) : depth_of(IcubLeftHand{});
+  // The planner's own measure, from the completed view (counted clear up to 0.5 mm), is only
+  // reported: the judge here is the true box.
+  MESSAGE("thorough grasp on the box: " << deepest * 1e3 << " mm into the true box at its deepest capsule point, "
+                                         << g.intrusion * 1e3 << " mm by the planner's completed view");
+  CHECK(deepest < 0.003);  // the judge's 2 mm, plus the view's noise and the completion's error
+}
+
 TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favouring the top adds higher grasps") {
   int scenes_with_new = 0;
   for (const Scene& scene : scenes()) {

@@ -234,7 +234,9 @@ struct PlanOptions {
   /// rounds and the joint solve until the whole plan (reserve, hidden back, near top) has found
   /// no clear grasp; then those tasks are solved again in full. Those rounds took about 60% of
   /// the IK time on a soup can's view, where nearly every triplet intrudes. With time enough the
-  /// answer is the same; within a budget the time goes to the triplets that may stay clear. On
+  /// answer is the same; within a budget the time goes to the triplets that may stay clear. Only
+  /// with a fallback that adds candidates (reserve, hidden_contacts, near_top_search): alone it
+  /// would only solve the deferred hands twice (--clearance: median 69 to 98 ms, no gain). On
   /// the harness's best row (trigrasp_eval --clearance --reserve 4 --hidden --near-top --seeds 6)
   /// it alone gave 232 of 288 against 236 (noise), median plan 253 ms against 335; with the hand
   /// IK's six passes (--ik-starts 6), which the time saved pays for within 1 s, 242 (the soup can
@@ -305,6 +307,22 @@ struct PlanOptions {
     arm_ik.validate();
   }
 };
+
+/// The planner's thorough settings, on top of `options`: the hand IK keeps the phalanges and
+/// the palm clear of the view completed by symmetry, four reserve triplets per shape, the hidden
+/// back's contacts and the search near the top as fallbacks, and six hand IK passes per triplet
+/// while none succeeds (the deferred hand-arm rounds pay for them). The harness's best row
+/// (trigrasp_eval --thorough; trigrasp-plan --thorough): on 288 single views of six YCB objects
+/// (--seeds 6) 243 grasps pass on the complete mesh against 37 with the defaults, at a median
+/// plan of 281 ms against 51 ms, within the same 1 s budget.
+inline PlanOptions thorough_options(PlanOptions options = {}) {
+  options.hand_ik.phalanx_clearance = true;
+  options.reserve_triplets_per_shape = 4;
+  options.hidden_contacts = true;
+  options.near_top_search = true;
+  options.hand_ik.starts = 6;
+  return options;
+}
 
 /// One planned grasp, root frame.
 struct Grasp {
@@ -1045,6 +1063,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
         g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
         if (g.intrusion > options.max_intrusion) {
           deferred[task] = 1;
+          g.arm_reason += "; hand-arm rounds deferred, the hand going " + std::to_string(g.intrusion * 1e3) +
+                          " mm into the object (defer_intruding_reach), and not run: a clear grasp was found or the budget ran out";
           g.clear = false;
           g.clear_required = options.require_clear;
           arm_seconds[task] += since(ta);
@@ -1102,7 +1122,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   // Tasks [first, last): tasks differ in length (an unreachable palm pose costs extra rounds),
   // so a shared queue, in task order, keeps both cores busy; each task's result is its own.
-  const bool defer = options.defer_intruding_reach && options.hand_ik.phalanx_clearance;
+  // Deferring pays only when more candidates may follow (a reserve, the hidden back, the search
+  // near the top): otherwise the deferred tasks come next anyway, their hand IK solved twice.
+  const bool defer = options.defer_intruding_reach && options.hand_ik.phalanx_clearance &&
+                     (options.reserve_triplets_per_shape > 0 || options.hidden_contacts || options.near_top_search);
   auto run_listed = [&](const std::vector<std::size_t>& list, bool chase_reach) {
     const unsigned workers = detail::resolve_threads(options.threads);
     detail::parallel_for_each_index(list.size(), workers, [&](std::size_t i) {
