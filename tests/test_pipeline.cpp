@@ -106,6 +106,24 @@ void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOpt
   CHECK(g.manipulability > 0.0);
 }
 
+// The sphere and the cylinder each at three places in reach, seen from the camera, planned with
+// phalanx clearance and budgets no deadline can reach: f(scene, view, options).
+template <class F>
+void for_each_round_view_with_clearance(F&& f) {
+  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
+  for (const bool cylinder : {false, true}) {
+    for (const auto& place : places) {
+      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
+      PlanOptions o = options_for(scene, place);
+      o.time_budget = 30.0;  // no deadline may decide anything here
+      o.hand_ik.time_budget = 30.0;
+      o.arm_ik.time_budget = 30.0;
+      o.hand_ik.phalanx_clearance = true;  // "clear" measured from the completed surface
+      f(scene, view_of(scene.shape, place), o);
+    }
+  }
+}
+
 bool same_grasp(const Grasp& a, const Grasp& b) {
   return a.cloud_indices == b.cloud_indices && a.manipulator == b.manipulator && a.palm_in_root.matrix() == b.palm_in_root.matrix() &&
          a.hand_joints == b.hand_joints && a.arm_joints == b.arm_joints;
@@ -531,42 +549,32 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
 }
 
 TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first ones is clear and usable") {
-  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
   int used = 0, unused = 0;
-  for (const bool cylinder : {false, true}) {
-    for (const auto& place : places) {
-      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
-      const auto view = view_of(scene.shape, place);
-      PlanOptions o = options_for(scene, place);
-      o.time_budget = 30.0;  // no deadline may decide anything here
-      o.hand_ik.time_budget = 30.0;
-      o.arm_ik.time_budget = 30.0;
-      o.hand_ik.phalanx_clearance = true;  // "clear" measured from the completed surface
-      const PlanResult first = plan(view.points, o);
-      o.reserve_triplets_per_shape = 2;
-      const PlanResult with_reserve = plan(view.points, o);
-      const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(),
-                                           [&](const Grasp& g) { return g.usable() && g.intrusion <= o.max_intrusion; });
-      CAPTURE(scene.name);
-      if (clear_first) {
-        // Nothing more solved: the same grasps, the same answer.
-        ++unused;
-        CHECK(with_reserve.grasps.size() == first.grasps.size());
+  for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
+    const PlanResult first = plan(view.points, o);
+    o.reserve_triplets_per_shape = 2;
+    const PlanResult with_reserve = plan(view.points, o);
+    const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(),
+                                         [&](const Grasp& g) { return g.usable() && g.intrusion <= o.max_intrusion; });
+    CAPTURE(scene.name);
+    if (clear_first) {
+      // Nothing more solved: the same grasps, the same answer.
+      ++unused;
+      CHECK(with_reserve.grasps.size() == first.grasps.size());
+      REQUIRE(with_reserve.found());
+      CHECK(same_grasp(with_reserve.best(), first.best()));
+    } else {
+      // The reserve solved too: more grasps, and the answer no worse by the ranking.
+      ++used;
+      CHECK(with_reserve.grasps.size() > first.grasps.size());
+      if (first.found()) {
         REQUIRE(with_reserve.found());
-        CHECK(same_grasp(with_reserve.best(), first.best()));
-      } else {
-        // The reserve solved too: more grasps, and the answer no worse by the ranking.
-        ++used;
-        CHECK(with_reserve.grasps.size() > first.grasps.size());
-        if (first.found()) {
-          REQUIRE(with_reserve.found());
-          const Grasp& a = with_reserve.best();
-          const Grasp& b = first.best();
-          CHECK((a.intrusion <= o.max_intrusion || a.intrusion <= b.intrusion));
-        }
+        const Grasp& a = with_reserve.best();
+        const Grasp& b = first.best();
+        CHECK((a.intrusion <= o.max_intrusion || a.intrusion <= b.intrusion));
       }
     }
-  }
+  });
   MESSAGE("reserve solved on " << used << " of " << used + unused << " views");
   CHECK(used >= 1);
   CHECK(unused >= 1);
@@ -580,38 +588,28 @@ TEST_CASE("plan: deferring the hand-arm rounds of intruding grasps changes no an
   // is found the deferred tasks are solved again in full. With no deadline the best grasp is
   // the same, and without a clear grasp every grasp is; with one, the deferred intruding grasps
   // are left unreached (that is the time saved).
-  const std::vector<Eigen::Vector3d> places{{-0.25, -0.05, -0.05}, {-0.30, 0.0, -0.05}, {-0.25, 0.05, -0.05}};
   int views_with_clear = 0, views_without = 0, left_unreached = 0;
-  for (const bool cylinder : {false, true}) {
-    for (const auto& place : places) {
-      const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
-      const auto view = view_of(scene.shape, place);
-      PlanOptions o = options_for(scene, place);
-      o.time_budget = 30.0;  // no deadline may decide anything here
-      o.hand_ik.time_budget = 30.0;
-      o.arm_ik.time_budget = 30.0;
-      o.hand_ik.phalanx_clearance = true;
-      o.reserve_triplets_per_shape = 2;
-      o.defer_intruding_reach = false;
-      const PlanResult full = plan(view.points, o);
-      o.defer_intruding_reach = true;
-      const PlanResult deferring = plan(view.points, o);
-      CAPTURE(scene.name);
-      REQUIRE(full.grasps.size() == deferring.grasps.size());
-      REQUIRE(full.found() == deferring.found());
-      if (full.found()) CHECK(same_grasp(full.best(), deferring.best()));
-      const bool clear = full.found() && full.best().clear;
-      if (clear) {
-        ++views_with_clear;
-        const auto usable = [](const PlanResult& r) { return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.usable(); }); };
-        CHECK(usable(deferring) <= usable(full));
-        left_unreached += static_cast<int>(usable(full) - usable(deferring));
-      } else {
-        ++views_without;
-        for (std::size_t k = 0; k < full.grasps.size(); ++k) CHECK(same_grasp(full.grasps[k], deferring.grasps[k]));
-      }
+  for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
+    o.reserve_triplets_per_shape = 2;
+    o.defer_intruding_reach = false;
+    const PlanResult full = plan(view.points, o);
+    o.defer_intruding_reach = true;
+    const PlanResult deferring = plan(view.points, o);
+    CAPTURE(scene.name);
+    REQUIRE(full.grasps.size() == deferring.grasps.size());
+    REQUIRE(full.found() == deferring.found());
+    if (full.found()) CHECK(same_grasp(full.best(), deferring.best()));
+    const bool clear = full.found() && full.best().clear;
+    if (clear) {
+      ++views_with_clear;
+      const auto usable = [](const PlanResult& r) { return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.usable(); }); };
+      CHECK(usable(deferring) <= usable(full));
+      left_unreached += static_cast<int>(usable(full) - usable(deferring));
+    } else {
+      ++views_without;
+      for (std::size_t k = 0; k < full.grasps.size(); ++k) CHECK(same_grasp(full.grasps[k], deferring.grasps[k]));
     }
-  }
+  });
   MESSAGE(views_with_clear << " views with a clear grasp (" << left_unreached << " intruding grasps left unreached), " << views_without << " without");
   CHECK(views_with_clear >= 1);
   CHECK(left_unreached >= 1);
