@@ -38,7 +38,8 @@
 // --no-mirror-check, --min-possible-mirrors: PlanOptions::check_mirrors (on) and
 // min_possible_mirrors (0.8); --ik-starts, --min-passes, --screening-starts, --screened-keep: the
 // hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort. --trials: a
-// last table with every trial on its own line (its verdict, hidden contacts, intrusion, time).
+// last table with every trial on its own line (its verdict, hidden contacts, intrusion, robust,
+// force-closure margin, time).
 // --separation: PlanOptions::keep_separation (0.02 m; 0: the plain best triplets);
 // --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (planner_arm_ik: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.

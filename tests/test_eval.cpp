@@ -424,3 +424,32 @@ TEST_CASE("the harness uniform triplet rank lies between 0 and 1, is the same fo
   CHECK(e.feasible() == is_force_closure(antipodal, objective.mu));
   if (e.feasible()) CHECK(e.cost == doctest::Approx(rank(triangle_area(antipodal))));
 }
+
+TEST_CASE("the harness failure summary counts, per kind, the objects and what the planner believed of each grasp") {
+  // Trials made by hand: the counts below follow from them alone.
+  auto trial = [](const char* object, const char* kind, bool clear, bool robust, double depth) {
+    eval::Trial t;
+    t.object = object;
+    t.failure = t.failure_kind = kind;
+    t.planner_clear = clear;
+    t.planner_robust = robust;
+    t.judgement.worst_penetration = depth;
+    return t;
+  };
+  std::vector<eval::Trial> trials{trial("box", "judged on the mesh: not force closure on the mesh", true, true, 0.0),
+                                  trial("box", "judged on the mesh: not force closure on the mesh", true, false, 0.0),
+                                  trial("can", "judged on the mesh: not force closure on the mesh", true, true, 0.0),
+                                  trial("can", "judged on the mesh: penetration (thumb)", true, true, 0.003),
+                                  trial("can", "judged on the mesh: penetration (thumb)", false, true, 0.009),
+                                  trial("can", "judged on the mesh: penetration (thumb)", false, true, 0.005)};
+  eval::Trial passed = trial("box", "", true, false, 0.0);
+  passed.success = true;  // a success is no failure, whatever its flags
+  trials.push_back(passed);
+  const std::string summary = eval::failure_summary(trials);
+  MESSAGE(summary);
+  CHECK(summary.find("- 3 x judged on the mesh: not force closure on the mesh, 2 of them counted robust by the planner (box 2, can 1)") != std::string::npos);
+  CHECK(summary.find("- 3 x judged on the mesh: penetration (thumb), median depth 5 mm, 1 of them counted clear by the planner (can 3)") != std::string::npos);
+  const std::string table = eval::trial_table(trials);
+  CHECK(table.find("| robust | FC margin (rad) |") != std::string::npos);
+  CHECK(std::count(table.begin(), table.end(), '\n') == 2 + 7);
+}

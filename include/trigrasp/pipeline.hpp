@@ -1177,7 +1177,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     }
     if (!list.empty()) {
       const std::vector<double> hand_before(hand_seconds), arm_before(arm_seconds);
-      for (std::size_t task : list) arm_seconds[task] = 0.0;
+      for (std::size_t task : list) hand_seconds[task] = arm_seconds[task] = 0.0;  // a task the budget skips keeps its first time
       run_listed(list, true);
       for (std::size_t task : list) {  // the time of both attempts counts
         hand_seconds[task] += hand_before[task];

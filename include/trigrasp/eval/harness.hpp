@@ -76,6 +76,8 @@ struct Trial {
   /// surface; within PlanOptions::max_intrusion the planner counts the grasp clear).
   double planner_intrusion = 0.0;
   bool planner_clear = true;       ///< the planner counted the chosen grasp clear
+  bool planner_robust = true;      ///< the planner counted the chosen grasp robust (Grasp::robust: force closure with its normals off by normal_error)
+  double planner_margin = 0.0;     ///< radians: the chosen grasp's force-closure margin on the view's normals (Grasp::force_closure_margin)
   int hidden_contacts = 0;         ///< of the chosen grasp's contacts, how many are mirrors (Grasp::hidden)
   Judgement judgement;
   /// With HarnessOptions::judge_candidates: the planner's grasps whose hand IK succeeded and
@@ -191,6 +193,8 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       t.shape = g.shape;
       t.planner_intrusion = g.intrusion;
       t.planner_clear = g.clear;
+      t.planner_robust = g.robust;
+      t.planner_margin = g.force_closure_margin;
       for (const bool h : g.hidden) t.hidden_contacts += h ? 1 : 0;
       for (int f = 0; f < 3; ++f) {
         t.mean_distance += g.position_error[static_cast<std::size_t>(f)] / 3.0;
@@ -308,15 +312,16 @@ inline std::string candidate_table(const std::vector<Trial>& trials) {
 
 /// Every trial on its own line, as a Markdown table: object, heading, noise seed, verdict (the
 /// failure with its numbers), the chosen grasp's shape and hidden contacts, the planner's
-/// intrusion (mm) and the plan's wall clock (ms). For reading the failures one by one.
+/// intrusion (mm), whether it counted the grasp robust and its force-closure margin on the
+/// view's normals (rad), and the plan's wall clock (ms). For reading the failures one by one.
 inline std::string trial_table(const std::vector<Trial>& trials) {
-  std::string out = "| object | heading | seed | verdict | shape | hidden contacts | planner intrusion (mm) | plan (ms) |\n"
-                    "|---|---|---|---|---|---|---|---|\n";
+  std::string out = "| object | heading | seed | verdict | shape | hidden contacts | planner intrusion (mm) | robust | FC margin (rad) | plan (ms) |\n"
+                    "|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& t : trials) {
     char line[512];
-    std::snprintf(line, sizeof line, "| %s | %d | %llu | %s | %d | %d | %.1f | %.0f |\n", t.object.c_str(), t.view,
+    std::snprintf(line, sizeof line, "| %s | %d | %llu | %s | %d | %d | %.1f | %s | %.3f | %.0f |\n", t.object.c_str(), t.view,
                   static_cast<unsigned long long>(t.seed), t.success ? "success" : t.failure.c_str(), t.shape, t.hidden_contacts,
-                  1e3 * t.planner_intrusion, 1e3 * t.seconds);
+                  1e3 * t.planner_intrusion, t.planner_robust ? "yes" : "no", t.planner_margin, 1e3 * t.seconds);
     out += line;
   }
   return out;
@@ -330,6 +335,7 @@ inline std::string failure_summary(const std::vector<Trial>& trials) {
     std::map<std::string, int> objects;
     std::vector<double> depths;
     int planner_clear = 0;  // penetrations the planner had counted clear
+    int planner_robust = 0;  // grasps not force closure on the mesh that the planner had counted robust
   };
   std::map<std::string, Group> groups;
   for (const auto& t : trials) {
@@ -341,6 +347,7 @@ inline std::string failure_summary(const std::vector<Trial>& trials) {
       g.depths.push_back(t.judgement.worst_penetration);
       g.planner_clear += t.planner_clear ? 1 : 0;
     }
+    if (t.failure_kind.find("not force closure") != std::string::npos) g.planner_robust += t.planner_robust ? 1 : 0;
   }
   std::string out;
   for (auto& [kind, g] : groups) {
@@ -350,6 +357,7 @@ inline std::string failure_summary(const std::vector<Trial>& trials) {
       out += ", median depth " + std::to_string(static_cast<int>(std::lround(1e3 * g.depths[g.depths.size() / 2]))) + " mm, " +
              std::to_string(g.planner_clear) + " of them counted clear by the planner";
     }
+    if (kind.find("not force closure") != std::string::npos) out += ", " + std::to_string(g.planner_robust) + " of them counted robust by the planner";
     out += " (";
     bool first = true;
     for (const auto& [object, n] : g.objects) {
