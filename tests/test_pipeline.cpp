@@ -194,23 +194,29 @@ TEST_CASE("plan: grasps on single views of a sphere, a box and a cylinder at six
 TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, and four plans at once agree with one") {
   const Scene scene = scenes()[2];
   const auto view = view_of(scene.shape);
-  PlanOptions o = options_for(scene);
-  o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
-  o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
-  o.threads = 1;
-  const PlanResult one = plan(view.points, o);
-  REQUIRE(one.found());
-  o.threads = 3;
-  CHECK(same_grasp(plan(view.points, o).best(), one.best()));
-  o.threads = 1;
-  std::vector<PlanResult> parallel(4);
-  std::vector<std::thread> pool;
-  for (auto& r : parallel) pool.emplace_back([&] { r = plan(view.points, o); });
-  for (auto& t : pool) t.join();
-  for (const auto& r : parallel) {
-    REQUIRE(r.found());
-    CHECK(same_grasp(r.best(), one.best()));
+  // The defaults, and the thorough settings, whose fallbacks and deferred tasks run in rounds.
+  for (const bool thorough : {false, true}) {
+    CAPTURE(thorough);
+    PlanOptions o = thorough ? thorough_options(options_for(scene)) : options_for(scene);
+    o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
+    o.hand_ik.time_budget = 30.0;
+    o.arm_ik.time_budget = 30.0;
+    o.threads = 1;
+    const PlanResult one = plan(view.points, o);
+    REQUIRE(one.found());
+    o.threads = 3;
+    const PlanResult three = plan(view.points, o);
+    REQUIRE(three.grasps.size() == one.grasps.size());
+    for (std::size_t k = 0; k < one.grasps.size(); ++k) CHECK(same_grasp(three.grasps[k], one.grasps[k]));
+    o.threads = 1;
+    std::vector<PlanResult> parallel(4);
+    std::vector<std::thread> pool;
+    for (auto& r : parallel) pool.emplace_back([&] { r = plan(view.points, o); });
+    for (auto& t : pool) t.join();
+    for (const auto& r : parallel) {
+      REQUIRE(r.found());
+      CHECK(same_grasp(r.best(), one.best()));
+    }
   }
 }
 
