@@ -124,6 +124,21 @@ void for_each_round_view_with_clearance(F&& f) {
   }
 }
 
+// Metres: how far a grasp of the iCub's hands (manipulator 0 right, 1 left) goes into an object
+// given by its exact signed distance (> 0 outside): the most any capsule of the hand, sampled
+// at 21 points along its axis, comes within its radius of the surface (never below -1).
+double deepest_capsule_point(const Grasp& g, const std::function<double(const Eigen::Vector3d&)>& signed_distance) {
+  auto depth_of = [&](const auto& hand) {
+    const typename HandIk<std::decay_t<decltype(hand)>>::Joints q = g.hand_joints;
+    double worst = -1.0;
+    for (const Capsule& cap : hand.capsules(q)) {
+      for (int k = 0; k <= 20; ++k) worst = std::max(worst, cap.radius - signed_distance(g.palm_in_root * (cap.a + (cap.b - cap.a) * (k / 20.0))));
+    }
+    return worst;
+  };
+  return g.manipulator == 0 ? depth_of(IcubRightHand{}) : depth_of(IcubLeftHand{});
+}
+
 bool same_grasp(const Grasp& a, const Grasp& b) {
   return a.cloud_indices == b.cloud_indices && a.manipulator == b.manipulator && a.palm_in_root.matrix() == b.palm_in_root.matrix() &&
          a.hand_joints == b.hand_joints && a.arm_joints == b.arm_joints;
@@ -536,15 +551,7 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
       for (const auto& g : r.grasps) {
         if (!g.usable() || g.intrusion > o.max_intrusion) continue;
         ++clear;
-        auto depth_of = [&](const auto& hand) {
-          const typename HandIk<std::decay_t<decltype(hand)>>::Joints q = g.hand_joints;
-          double worst = -1.0;
-          for (const Capsule& cap : hand.capsules(q)) {
-            for (int k = 0; k <= 20; ++k) worst = std::max(worst, cap.radius - signed_distance(g.palm_in_root * (cap.a + (cap.b - cap.a) * (k / 20.0))));
-          }
-          return worst;
-        };
-        deepest = std::max(deepest, g.manipulator == 0 ? depth_of(IcubRightHand{}) : depth_of(IcubLeftHand{}));
+        deepest = std::max(deepest, deepest_capsule_point(g, signed_distance));
       }
     }
     const std::string name = cylinder ? "cylinder" : "sphere";
@@ -717,15 +724,7 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
   CHECK(g.usable());
   CHECK(std::any_of(g.hidden.begin(), g.hidden.end(), [](bool h) { return h; }));
   for (const auto& pad : g.pad_positions) CHECK(std::abs(box_distance(pad) - kIcubFingertipRadius) < 0.005);
-  auto depth_of = [&](const auto& hand) {  // deepest capsule point into the true box, less its radius
-    const typename HandIk<std::decay_t<decltype(hand)>>::Joints q = g.hand_joints;
-    double worst = -1.0;
-    for (const Capsule& cap : hand.capsules(q)) {
-      for (int k = 0; k <= 20; ++k) worst = std::max(worst, cap.radius - box_distance(g.palm_in_root * (cap.a + (cap.b - cap.a) * (k / 20.0))));
-    }
-    return worst;
-  };
-  const double deepest = g.manipulator == 0 ? depth_of(IcubRightHand{}) : depth_of(IcubLeftHand{});
+  const double deepest = deepest_capsule_point(g, box_distance);
   // The planner's own measure, from the completed view (counted clear up to 0.5 mm), is only
   // reported: the judge here is the true box.
   MESSAGE("thorough grasp on the box: " << deepest * 1e3 << " mm into the true box at its deepest capsule point, "

@@ -1024,6 +1024,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.hand_ik_reason = h.reason;
     };
     take_hand(hand_solutions.front());
+    deferred[task] = 0;  // set below when this attempt defers the hand-arm rounds
     if constexpr (detail::HasArm<M>) {
       g.arm_name = man.arm.name();
       // The hand's solutions in order of cost: the first the arm reaches is the grasp; when the
@@ -1060,22 +1061,19 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       // A hand that goes into the object is worth the rounds below only when no clear grasp
       // turns up: with phalanx clearance they are deferred (they cost most of its time).
       if (!reached && !chase_reach && g.hand_ik_success) {
-        g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
-        if (g.intrusion > options.max_intrusion) {
-          deferred[task] = 1;
+        const double intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
+        if (intrusion > options.max_intrusion) {
+          deferred[task] = 1;  // the hand below stays as it is: its intrusion is final
+          g.intrusion = intrusion;
           g.arm_reason += "; hand-arm rounds deferred, the hand going " + std::to_string(g.intrusion * 1e3) +
                           " mm into the object (defer_intruding_reach), and not run: a clear grasp was found or the budget ran out";
-          g.clear = false;
-          g.clear_required = options.require_clear;
-          arm_seconds[task] += since(ta);
-          solved[task] = std::move(g);
-          return;
         }
       }
+      const bool rounds = !deferred[task];
       // None reachable: restart the hand IK from the pose the arm came closest to, and offer
       // what it finds, up to hand_arm_rounds times. The hand's cheapest pose is often on the far
       // side of the object; the arm's closest approach pulls it round.
-      for (int round = 0; round < options.hand_arm_rounds && !reached && have_arm && g.hand_ik_success && remaining() > 0.0; ++round) {
+      for (int round = 0; rounds && round < options.hand_arm_rounds && !reached && have_arm && g.hand_ik_success && remaining() > 0.0; ++round) {
         const Eigen::Isometry3d closest = man.arm.end_effector(g.arm_joints) * man.palm_in_end_effector;
         const auto th2 = Clock::now();
         const auto again = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())), closest, surface_ptr);
@@ -1086,7 +1084,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       }
       // None reachable: solve hand and arm together, from the arm's closest approach and that
       // hand solution's fingers. The palm is then where the arm puts it: reachable by construction.
-      if (!reached && have_arm && g.hand_ik_success && options.joint_hand_arm && remaining() > 0.0) {
+      if (rounds && !reached && have_arm && g.hand_ik_success && options.joint_hand_arm && remaining() > 0.0) {
         const auto th2 = Clock::now();
         const auto j = solve_hand_arm(man.hand, man.arm, man.palm_in_end_effector, triplet, g.contact_of_finger, object,
                                       typename ArmIk<std::decay_t<decltype(man.arm)>>::Joints(g.arm_joints),
@@ -1115,7 +1113,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
       g.arm_name = "none";
     }
-    if (g.hand_ik_success) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
+    if (g.hand_ik_success && !deferred[task]) g.intrusion = detail::capsule_intrusion(man.hand, g.hand_joints, g.palm_in_root, object, surface_ptr);
     g.clear = g.intrusion <= options.max_intrusion;
     g.clear_required = options.require_clear;
     solved[task] = std::move(g);
