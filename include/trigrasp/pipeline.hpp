@@ -511,13 +511,123 @@ struct CompletedView {
 inline constexpr double kTopFaceWeight = 3.0;
 
 /// A flat top's outline (FlatTop): the view's points within kFlatTopBand (metres) of its top
-/// (the 99.5th percentile of heights), their extent trimmed by kFlatTopTrim at each end, and
+/// (the 99.5th percentile of heights), their extent trimmed by kFlatTopTrim at each end (a
+/// rectangular top's middle: rectangular_top_middle), and
 /// the band counts as flat when doubling it widens the outline by less than kFlatTopFlat (a
 /// box's, a can's or a mug's rim: 0.93-1.08 on the harness; a sphere's cap grows by sqrt 2, the
 /// apple's and the orange's 1.32-1.52). There the top face weighs kFlatTopWeight per unit of
 /// (n.up)^8 instead of kTopFaceWeight, at the outline's middle instead of its contacts'.
 inline constexpr double kFlatTopBand = 0.005, kFlatTopTrim = 0.005, kFlatTopWeight = 6.0;
 inline constexpr double kFlatTopFlat = 1.1, kFlatTopRound = 1.2;  ///< fully flat below, not at all above
+
+inline constexpr double kFlatTopSmoothing = 0.005;  ///< metres: neighbourhood of flat_top's smoothing along the rays
+/// A rectangular top's outline: its convex hull fills at least this share of its smallest
+/// rectangle (a box's top all of it, a disc's pi/4).
+inline constexpr double kFlatTopRectangular = 0.9;
+
+/// The convex hull of 2-D `points` (Andrew's monotone chain), counter-clockwise.
+inline std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> points) {
+  std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto turn = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  if (points.size() < 3) return points;
+  std::vector<Eigen::Vector2d> hull(2 * points.size());
+  std::size_t m = 0;
+  for (const auto& q : points) {  // the lower hull
+    while (m >= 2 && turn(hull[m - 2], hull[m - 1], q) <= 0.0) --m;
+    hull[m++] = q;
+  }
+  for (std::size_t i = points.size() - 1, lower = m + 1; i-- > 0;) {  // the upper
+    while (m >= lower && turn(hull[m - 2], hull[m - 1], points[i]) <= 0.0) --m;
+    hull[m++] = points[i];
+  }
+  hull.resize(m - 1);
+  return hull;
+}
+
+/// The smallest-area rectangle about a convex polygon (counter-clockwise): it has a side along
+/// one of the polygon's edges (Freeman and Shapira 1975).
+struct SmallestRectangle {
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  double area = 0.0, polygon_area = 0.0;
+};
+inline SmallestRectangle smallest_rectangle(const std::vector<Eigen::Vector2d>& hull) {
+  SmallestRectangle out;
+  out.area = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d& p = hull[i];
+    const Eigen::Vector2d& q = hull[(i + 1) % hull.size()];
+    out.polygon_area += 0.5 * (p.x() * q.y() - q.x() * p.y());
+    if ((q - p).norm() < 1e-12) continue;
+    const Eigen::Vector2d e = (q - p).normalized(), n(-e.y(), e.x());
+    double e0 = std::numeric_limits<double>::infinity(), e1 = -e0, n0 = e0, n1 = -e0;
+    for (const auto& v : hull) {
+      e0 = std::min(e0, v.dot(e)), e1 = std::max(e1, v.dot(e));
+      n0 = std::min(n0, v.dot(n)), n1 = std::max(n1, v.dot(n));
+    }
+    if ((e1 - e0) * (n1 - n0) < out.area) {
+      out.area = (e1 - e0) * (n1 - n0);
+      out.centre = 0.5 * (e0 + e1) * e + 0.5 * (n0 + n1) * n;
+    }
+  }
+  return out;
+}
+
+/// The horizontal middle of a rectangular top (a box's; none for another outline, a disc's: its
+/// convex hull fills less than kFlatTopRectangular of its smallest rectangle), from the points
+/// within kFlatTopBand of its height `top` (metres along `up`), as (along, across) coordinates
+/// mapped back to root. A trimmed extent along the view errs on a box: the outline's near end
+/// holds the seen sides' top strips, dense with points, its far end only the top's last pixels,
+/// thinning to a corner when the box is turned, so trimming a share of the points cuts deeper at
+/// the far end (the gelatin box's middle 1.4 mm toward the camera with a noise-free sensor).
+/// The smallest rectangle about the outline needs no trimming, but takes each point's noise
+/// whole: a stereo camera's noise lies along the pixel's ray, so each point is first moved along
+/// its own ray to its neighbourhood's mean range (kFlatTopSmoothing), which keeps the outline
+/// the rays draw and averages the noise away.
+inline std::optional<Eigen::Vector3d> rectangular_top_middle(std::span<const Eigen::Vector3d> points,
+                                                             const Eigen::Vector3d& up, const Eigen::Vector3d& along,
+                                                             const Eigen::Vector3d& across, double top,
+                                                             const Eigen::Vector3d& viewpoint) {
+  auto in_plane = [&](const Eigen::Vector3d& q) { return Eigen::Vector2d(q.dot(along), q.dot(across)); };
+  std::vector<Eigen::Vector2d> band;
+  for (const auto& q : points)
+    if (q.dot(up) >= top - kFlatTopBand) band.push_back(in_plane(q));
+  const SmallestRectangle rough = smallest_rectangle(convex_hull_2d(std::move(band)));
+  if (!(rough.polygon_area >= kFlatTopRectangular * rough.area)) return std::nullopt;
+  // The smoothing's neighbours reach below the band, so that its lowest points have whole
+  // neighbourhoods.
+  std::vector<Eigen::Vector3d> near_top;
+  for (const auto& q : points)
+    if (q.dot(up) >= top - 3.0 * kFlatTopBand) near_top.push_back(q);
+  const KdTree<std::vector<Eigen::Vector3d>> tree(near_top);
+  std::vector<Eigen::Vector3d> smoothed;
+  for (const auto& q : near_top) {
+    if (q.dot(up) < top - 2.0 * kFlatTopBand) continue;
+    const Eigen::Vector3d ray = (q - viewpoint).normalized();
+    double range_sum = 0.0;
+    int count = 0;
+    tree.for_each_in_radius(q, kFlatTopSmoothing, [&](PointIndex i, double) {
+      range_sum += (near_top[i] - viewpoint).dot(ray);
+      ++count;
+    });
+    if (count >= 3) smoothed.push_back(viewpoint + (range_sum / count) * ray);  // fewer: a stray pixel
+  }
+  if (smoothed.size() < 10) return std::nullopt;
+  std::vector<double> height(smoothed.size());
+  for (std::size_t i = 0; i < smoothed.size(); ++i) height[i] = smoothed[i].dot(up);
+  const auto k = static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(height.size() - 1));
+  std::nth_element(height.begin(), height.begin() + k, height.end());
+  const double smoothed_top = height[static_cast<std::size_t>(k)];
+  std::vector<Eigen::Vector2d> outline;
+  for (const auto& q : smoothed)
+    if (q.dot(up) >= smoothed_top - kFlatTopBand) outline.push_back(in_plane(q));
+  if (outline.size() < 3) return std::nullopt;
+  const Eigen::Vector2d m = smallest_rectangle(convex_hull_2d(std::move(outline))).centre;
+  return Eigen::Vector3d(m.x() * along + m.y() * across + top * up);
+}
 
 /// The horizontal middle of a view's top face, from its outline rather than from its contacts.
 /// The contacts' normals are estimated over a fingertip-sized neighbourhood: along the top's
@@ -527,15 +637,19 @@ inline constexpr double kFlatTopFlat = 1.1, kFlatTopRound = 1.2;  ///< fully fla
 /// far from the camera, the mirrored back 2.6 mm beyond the true back); the outline's two ends
 /// are both sharp. On the harness's views (8 headings x 3 seeds, the contacts before pad_fits)
 /// the mean horizontal axis error fell from 0.67 to 0.24 mm (soup can) and from 1.88 to 1.40 mm
-/// (gelatin box, now 1.1 mm toward the camera rather than 1.0 mm away from it).
+/// (gelatin box, now 1.1 mm toward the camera rather than 1.0 mm away from it); with a box's
+/// smallest rectangle (rectangular_top_middle), to 1.22 mm on the gelatin box (0.7 mm toward
+/// the camera), the others unchanged.
 struct FlatTop {
   Eigen::Vector3d middle = Eigen::Vector3d::Zero();  ///< root frame, metres, at the top's height
   double flatness = 0.0;                             ///< 1: flat (kFlatTopFlat), 0: round (kFlatTopRound)
 };
 
-/// `points` (root frame), `up` (unit), `view` (unit, the sensor's direction); none for fewer
-/// than 20 points, or when fewer than 10 lie in the band.
-inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up, const Eigen::Vector3d& view) {
+/// `points` (root frame), `up` (unit), `view` (unit, the sensor's direction), `viewpoint` (root
+/// frame, metres: the sensor's position, whose rays the smoothing follows); none for fewer than
+/// 20 points, or when fewer than 10 lie in the band.
+inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up,
+                                       const Eigen::Vector3d& view, const Eigen::Vector3d& viewpoint) {
   if (points.size() < 20) return std::nullopt;
   // The k-th smallest of x (x reordered).
   auto kth = [](std::vector<double>& x, std::size_t k) {
@@ -569,6 +683,7 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
   const double widening = (d1 - d0) / std::max(1e-6, c1 - c0);
   FlatTop out;
   out.middle = 0.5 * (a0 + a1) * along + 0.5 * (c0 + c1) * across + top * up;
+  if (const auto middle = rectangular_top_middle(points, up, along, across, top, viewpoint)) out.middle = *middle;
   out.flatness = std::clamp((kFlatTopRound - widening) / (kFlatTopRound - kFlatTopFlat), 0.0, 1.0);
   return out;
 }
@@ -627,7 +742,7 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
   const Eigen::Vector3d rim_centre = mean + std::max(0.0, depth[k99]) * view;
   const Eigen::Vector3d u = up.norm() > 1e-12 ? Eigen::Vector3d(up.normalized()) : Eigen::Vector3d::Zero();
 
-  const std::optional<FlatTop> top = u.norm() > 0.0 ? flat_top(points, u, view) : std::nullopt;
+  const std::optional<FlatTop> top = u.norm() > 0.0 ? flat_top(points, u, view, viewpoint_root) : std::nullopt;
   const double flatness = top ? top->flatness : 0.0;
   // min sum_i |(I - n_i n_i^T)(c - p_i)|^2 + pull |c - rim_centre|^2 in 3-D; across `up`, each
   // term's horizontal block with the weight along `up` replaced, and c's height left free.
@@ -802,15 +917,19 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const bool clearance_surface = options.hand_ik.phalanx_clearance && options.clearance_surface;
   // The depth image (cells of half a voxel) only when mirrors are made and checked.
   const double depth_cell = (clearance_surface || options.hidden_contacts) && options.check_mirrors ? 0.5 * options.voxel_leaf : 0.0;
-  const detail::CompletedView completed = detail::complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
-                                                                 std::span<const Contact>(contacts.contacts()), options.up, depth_cell);
+  // The mirror (the half turn about `up`, its flat-top fit included) only when mirrors are made:
+  // the ellipsoid does not depend on it.
+  const bool make_mirrors = clearance_surface || options.hidden_contacts;
+  const detail::CompletedView completed = detail::complete_view(
+      cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
+      std::span<const Contact>(contacts.contacts()), make_mirrors ? options.up : Eigen::Vector3d::Zero(), depth_cell);
   std::vector<Contact> mirrors;
   // Whether the view leaves room for each mirror (ViewDepth): one in front of the seen surface
   // or off the silhouette is not the object's back, and is left out of the hidden contacts and
   // the clearance surface.
   std::vector<char> mirror_possible;
   std::size_t possible_mirrors = 0;
-  if (clearance_surface || options.hidden_contacts) {
+  if (make_mirrors) {
     mirrors.reserve(contacts.size());
     for (const Contact& c : contacts.contacts()) {
       mirrors.push_back(completed.symmetry.mirror(c, options.mirror_outset));
