@@ -386,6 +386,13 @@ TEST_CASE("convex_hull_2d and smallest_rectangle agree with brute force") {
     CHECK(blob_rect.area <= swept * (1 + 1e-12));
     CHECK(blob_rect.area >= swept * (1 - 1e-3));
   }
+  // Degenerate outlines: points all alike have no rectangle, collinear ones a flat one.
+  const std::vector<Eigen::Vector2d> alike(5, Eigen::Vector2d(0.1, 0.2));
+  CHECK(std::isinf(detail::smallest_rectangle(detail::convex_hull_2d(alike)).area));
+  const std::vector<Eigen::Vector2d> line{{0, 0}, {0.01, 0.01}, {0.03, 0.03}, {0.02, 0.02}};
+  const auto flat = detail::smallest_rectangle(detail::convex_hull_2d(line));
+  CHECK(flat.area == doctest::Approx(0.0));
+  CHECK((flat.centre - Eigen::Vector2d(0.015, 0.015)).norm() < 1e-12);
   // A disc's hull fills pi/4 of its smallest rectangle: not a rectangular top.
   std::vector<Eigen::Vector2d> disc;
   for (int k = 0; k < 360; ++k)

@@ -549,7 +549,8 @@ inline std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> 
 }
 
 /// The smallest-area rectangle about a convex polygon (counter-clockwise): it has a side along
-/// one of the polygon's edges (Freeman and Shapira 1975).
+/// one of the polygon's edges (Freeman and Shapira 1975). Points all alike have no edge: an
+/// infinite area; collinear points a zero one.
 struct SmallestRectangle {
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   double area = 0.0, polygon_area = 0.0;
@@ -596,7 +597,9 @@ inline std::optional<Eigen::Vector3d> rectangular_top_middle(std::span<const Eig
   for (const auto& q : points)
     if (q.dot(up) >= top - kFlatTopBand) band.push_back(in_plane(q));
   const SmallestRectangle rough = smallest_rectangle(convex_hull_2d(std::move(band)));
-  if (!(rough.polygon_area >= kFlatTopRectangular * rough.area)) return std::nullopt;
+  // A line or a point has no area: no rectangular top.
+  if (!(rough.area > 0.0 && std::isfinite(rough.area) && rough.polygon_area >= kFlatTopRectangular * rough.area))
+    return std::nullopt;
   // The smoothing's neighbours reach below the band, so that its lowest points have whole
   // neighbourhoods.
   std::vector<Eigen::Vector3d> near_top;
@@ -625,7 +628,9 @@ inline std::optional<Eigen::Vector3d> rectangular_top_middle(std::span<const Eig
   for (const auto& q : smoothed)
     if (q.dot(up) >= smoothed_top - kFlatTopBand) outline.push_back(in_plane(q));
   if (outline.size() < 3) return std::nullopt;
-  const Eigen::Vector2d m = smallest_rectangle(convex_hull_2d(std::move(outline))).centre;
+  const SmallestRectangle smoothed_rect = smallest_rectangle(convex_hull_2d(std::move(outline)));
+  if (!std::isfinite(smoothed_rect.area)) return std::nullopt;  // every point the same: no outline
+  const Eigen::Vector2d& m = smoothed_rect.centre;
   return Eigen::Vector3d(m.x() * along + m.y() * across + top * up);
 }
 
