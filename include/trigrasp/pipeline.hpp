@@ -525,6 +525,18 @@ inline constexpr double kFlatTopSmoothing = 0.005;  ///< metres: neighbourhood o
 /// rectangle (a box's top all of it, a disc's pi/4).
 inline constexpr double kFlatTopRectangular = 0.9;
 
+/// The k-th smallest of x (x reordered).
+inline double kth_smallest(std::vector<double>& x, std::size_t k) {
+  std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
+  return x[k];
+}
+
+/// A flat top's height (metres along `up`) from its points' heights: their 99.5th percentile,
+/// above the odd stray point (`height` non-empty, reordered).
+inline double top_height(std::vector<double>& height) {
+  return kth_smallest(height, static_cast<std::size_t>(0.995 * static_cast<double>(height.size() - 1)));
+}
+
 /// The convex hull of 2-D `points` (Andrew's monotone chain), counter-clockwise.
 inline std::vector<Eigen::Vector2d> convex_hull_2d(std::vector<Eigen::Vector2d> points) {
   std::sort(points.begin(), points.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
@@ -621,9 +633,7 @@ inline std::optional<Eigen::Vector3d> rectangular_top_middle(std::span<const Eig
   if (smoothed.size() < 10) return std::nullopt;
   std::vector<double> height(smoothed.size());
   for (std::size_t i = 0; i < smoothed.size(); ++i) height[i] = smoothed[i].dot(up);
-  const auto k = static_cast<std::ptrdiff_t>(0.995 * static_cast<double>(height.size() - 1));
-  std::nth_element(height.begin(), height.begin() + k, height.end());
-  const double smoothed_top = height[static_cast<std::size_t>(k)];
+  const double smoothed_top = top_height(height);
   std::vector<Eigen::Vector2d> outline;
   for (const auto& q : smoothed)
     if (q.dot(up) >= smoothed_top - kFlatTopBand) outline.push_back(in_plane(q));
@@ -656,14 +666,9 @@ struct FlatTop {
 inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up,
                                        const Eigen::Vector3d& view, const Eigen::Vector3d& viewpoint) {
   if (points.size() < 20) return std::nullopt;
-  // The k-th smallest of x (x reordered).
-  auto kth = [](std::vector<double>& x, std::size_t k) {
-    std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
-    return x[k];
-  };
   std::vector<double> height(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) height[i] = points[i].dot(up);
-  const double top = kth(height, static_cast<std::size_t>(0.995 * static_cast<double>(height.size() - 1)));
+  const double top = top_height(height);
   // Along the viewing direction (where the bias lies) and across it, both horizontal.
   Eigen::Vector3d along = view - view.dot(up) * up;
   along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
@@ -677,10 +682,10 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
     x_across.push_back(q.dot(across));
   }
   if (x_along.size() < 10) return std::nullopt;
-  auto extent = [&kth](std::vector<double>& x) {
+  auto extent = [](std::vector<double>& x) {
     const auto lo = static_cast<std::size_t>(kFlatTopTrim * static_cast<double>(x.size() - 1));
-    const double low = kth(x, lo);
-    return std::pair{low, kth(x, x.size() - 1 - lo)};
+    const double low = kth_smallest(x, lo);
+    return std::pair{low, kth_smallest(x, x.size() - 1 - lo)};
   };
   const auto [a0, a1] = extent(x_along);
   const auto [c0, c1] = extent(x_across);
@@ -920,11 +925,11 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // The view completed by symmetry: the ranking's ellipsoid, and each contact's mirror on the
   // hidden back (for the clearance's surface and the hidden contacts).
   const bool clearance_surface = options.hand_ik.phalanx_clearance && options.clearance_surface;
-  // The depth image (cells of half a voxel) only when mirrors are made and checked.
-  const double depth_cell = (clearance_surface || options.hidden_contacts) && options.check_mirrors ? 0.5 * options.voxel_leaf : 0.0;
   // The mirror (the half turn about `up`, its flat-top fit included) only when mirrors are made:
-  // the ellipsoid does not depend on it.
+  // the ellipsoid does not depend on it. The depth image (cells of half a voxel) only when they
+  // are made and checked.
   const bool make_mirrors = clearance_surface || options.hidden_contacts;
+  const double depth_cell = make_mirrors && options.check_mirrors ? 0.5 * options.voxel_leaf : 0.0;
   const detail::CompletedView completed = detail::complete_view(
       cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint,
       std::span<const Contact>(contacts.contacts()), make_mirrors ? options.up : Eigen::Vector3d::Zero(), depth_cell);
