@@ -101,6 +101,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.joint_hand_arm = false;
     else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.hand_arm_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-curvature") && i + 1 < argc)
+      options.plan.max_contact_curvature = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top")) options.plan.near_top_search = true;
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);

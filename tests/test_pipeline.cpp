@@ -715,8 +715,11 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
   CHECK(o.hand_ik.phalanx_clearance);
   CHECK(o.hidden_contacts);
   CHECK(o.near_top_search);
-  CHECK(o.reserve_triplets_per_shape == 4);
+  CHECK(o.reserve_triplets_per_shape == 8);
   CHECK(o.hand_ik.starts == 6);
+  CHECK(o.max_contact_curvature == 0.06);
+  CHECK(o.normal_error == 0.16);
+  CHECK(thorough_options().time_budget == 3.0);  // a shorter budget is raised: the fallbacks need it
   CHECK_NOTHROW(o.validate());
   const PlanResult r = plan(view_of(box).points, o);
   REQUIRE(r.found());
@@ -779,5 +782,79 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     o = PlanOptions{};
     o.near_top_weight = bad;
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+  }
+}
+
+// The edges a PCA normal straddles, counted again by brute force: each sampled point's
+// neighbours by a scan of the whole cloud, the surface variation from Eigen's eigenvalues of
+// their covariance. On the analytic box every point so counted lies within a normal radius of one
+// of the box's edges; the plan leaves them out of its first search and, when nothing else stays
+// clear, searches them too.
+TEST_CASE(
+    "plan with max_contact_curvature: edge contacts counted as a brute-force PCA counts them, and searched only as a "
+    "fallback") {
+  const Scene scene = box_at(kObject);
+  const auto view = view_of(scene.shape);
+  const sensor::Box& box = std::get<sensor::Box>(scene.shape);
+  PlanOptions o = options_for(scene);
+  o.pad_fit_tolerance = -1.0;  // every sampled point with a normal is a contact
+  o.max_contact_curvature = 0.06;
+  o.reserve_triplets_per_shape = 4;
+  o.time_budget = 30.0;  // no deadline may decide anything here
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
+
+  const VoxelSample sample = voxel_sample(view.points, o.voxel_leaf);
+  std::map<PointIndex, bool> edge_of;
+  std::size_t edges = 0;
+  for (const PointIndex i : sample.indices) {
+    const Eigen::Vector3d p = view.points[i];
+    std::vector<Eigen::Vector3d> near;
+    for (const Eigen::Vector3d& q : view.points)
+      if ((q - p).norm() <= o.normal_radius) near.push_back(q);
+    if (near.size() < static_cast<std::size_t>(o.normal_min_neighbours)) continue;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& q : near) mean += q / static_cast<double>(near.size());
+    Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+    for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
+    const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();  // ascending
+    if (!(lambda(1) > 1e-12 * lambda.sum())) continue;  // no plane: no normal
+    const bool edge = lambda(0) / lambda.sum() > o.max_contact_curvature;
+    edge_of[i] = edge;
+    edges += edge;
+    if (!edge) continue;
+    // Distance to the nearest edge of the face the point is on (box frame).
+    const Eigen::Vector3d l = (box.rotation.transpose() * (p - box.centre)).cwiseAbs();
+    Eigen::Index face = 0;
+    (l - box.half_extents).maxCoeff(&face);
+    double to_edge = std::numeric_limits<double>::infinity();
+    for (Eigen::Index a = 0; a < 3; ++a)
+      if (a != face) to_edge = std::min(to_edge, box.half_extents(a) - l(a));
+    CHECK(to_edge < o.normal_radius + 0.002);
+  }
+  REQUIRE(edges > 0);  // a view of a box shows its edges
+  CHECK(edges < edge_of.size() / 2);
+
+  // 5 cm: every grasp counts clear, so the edges are never searched; -1 m: none does, so they are.
+  for (const double max_intrusion : {0.05, -1.0}) {
+    CAPTURE(max_intrusion);
+    PlanOptions run = o;
+    run.max_intrusion = max_intrusion;
+    const PlanResult r = plan(view.points, run);
+    CHECK(r.edge_points == edges);
+    REQUIRE(r.found());
+    bool any_edge = false;
+    for (const Grasp& g : r.grasps) {
+      for (std::size_t f = 0; f < 3; ++f) {
+        REQUIRE(edge_of.count(g.cloud_indices[f]) == 1);
+        CHECK(g.on_edge[f] == edge_of.at(g.cloud_indices[f]));
+        any_edge = any_edge || g.on_edge[f];
+      }
+    }
+    const bool clear_without_edges = r.best().clear && r.best().robust && r.best().usable();
+    if (max_intrusion < 0.0)
+      CHECK(any_edge);
+    else
+      CHECK((clear_without_edges && !any_edge));
   }
 }

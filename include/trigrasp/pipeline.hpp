@@ -214,6 +214,17 @@ struct PlanOptions {
   /// --hidden --seeds 6, 288 trials) it raised the successes from 142 to 159; counting a pad
   /// misfit only when 2 or 3 points are too close gave 153 and 143. Negative: no check.
   double pad_fit_tolerance = 0.002;
+  /// Contacts whose neighbourhood's surface variation (Normals::curvature, in [0, 1/3]) exceeds
+  /// this are edges: the search leaves them out, and searches every contact again only when the
+  /// others (the reserve, hidden back and near-top fallbacks included) give no clear, usable,
+  /// robust grasp (Grasp::on_edge). A normal fitted across an edge (a can's rim, a box's corner)
+  /// points between the faces, and the fingertip's true contact is on one of them: on the soup
+  /// can's views the grasps not force closure on the mesh had one contact at 0.10-0.13, the side
+  /// 0.01-0.03 under sensor noise. The completion and the clearance surface keep every contact.
+  /// On the harness (trigrasp_eval --thorough --budget 3 --reserve 8 --normal-error 0.16
+  /// --seeds 6): 0.06 gave 269 of 288 against 263 without (0.08: 263; 0.06 with no fallback:
+  /// 267, the thin banana's flanks all counted edges, 41 of 48 against 46). 1/3 or more: none.
+  double max_contact_curvature = 1.0;
   /// Check each mirrored contact against the view's depth image (ViewDepth): a mirror the view
   /// contradicts, more than voxel_leaf in front of the surface seen in its direction or off the
   /// object's silhouette, is left out of the hidden contacts and the clearance surface.
@@ -280,6 +291,9 @@ struct PlanOptions {
     if (!(normal_error >= 0.0 && normal_error < std::atan(mu)))
       detail::throw_invalid(w, "normal_error", normal_error, "must be in [0, atan(mu)) radians");
     detail::require_non_negative(w, "shape_weight", shape_weight);
+    if (std::isnan(max_contact_curvature))
+      detail::throw_invalid(w, "max_contact_curvature", max_contact_curvature,
+                            "must be a number (1/3 or more: no edges)");
     if (std::isnan(pad_fit_tolerance)) detail::throw_invalid(w, "pad_fit_tolerance", pad_fit_tolerance, "must be a number (negative: no check)");
     if (!(area_fraction > 0.0 && area_fraction <= 1.0)) detail::throw_invalid(w, "area_fraction", area_fraction, "must be in (0, 1]");
     for (int s : shapes) {
@@ -309,18 +323,23 @@ struct PlanOptions {
 };
 
 /// The planner's thorough settings, on top of `options`: the hand IK keeps the phalanges and
-/// the palm clear of the view completed by symmetry, four reserve triplets per shape, the hidden
-/// back's contacts and the search near the top as fallbacks, and six hand IK passes per triplet
-/// while none succeeds (the deferred hand-arm rounds pay for them). The harness's best row
+/// the palm clear of the view completed by symmetry; eight reserve triplets per shape, the hidden
+/// back's contacts, the search near the top and the edges (max_contact_curvature 0.06) as
+/// fallbacks; normals trusted to 0.16 rad (normal_error); six hand IK passes per triplet while
+/// none succeeds (the deferred hand-arm rounds pay for them); and a budget of at least 3 s, which
+/// the fallbacks need (a longer one of the caller's is kept). The harness's best row
 /// (trigrasp_eval --thorough; trigrasp-plan --thorough): on 288 single views of six YCB objects
-/// (--seeds 6) 243 grasps pass on the complete mesh against 37 with the defaults, at a median
-/// plan of 281 ms against 51 ms, within the same 1 s budget.
+/// (--seeds 6) 269 grasps pass on the complete mesh, at a median plan of 478 ms; the same
+/// settings within 1 s pass 258 (the soup can's plans are cut short), the defaults 37.
 inline PlanOptions thorough_options(PlanOptions options = {}) {
   options.hand_ik.phalanx_clearance = true;
-  options.reserve_triplets_per_shape = 4;
+  options.reserve_triplets_per_shape = 8;
   options.hidden_contacts = true;
   options.near_top_search = true;
+  options.max_contact_curvature = 0.06;
+  options.normal_error = 0.16;
   options.hand_ik.starts = 6;
+  options.time_budget = std::max(options.time_budget, 3.0);
   return options;
 }
 
@@ -331,6 +350,9 @@ struct Grasp {
   /// The contact is on the view's hidden back (PlanOptions::hidden_contacts): the mirror of the
   /// seen point that cloud_indices names.
   std::array<bool, 3> hidden{false, false, false};
+  /// The contact (or the seen point it mirrors) is on an edge (PlanOptions::max_contact_curvature):
+  /// found by the fallback search over every contact.
+  std::array<bool, 3> on_edge{false, false, false};
   int desired_shape = 0;                         ///< the search run that found it
   /// Found by the search near the top (PlanOptions::near_top_search): its shape_cost and
   /// search_cost include NearTopPreference's penalty.
@@ -399,6 +421,9 @@ struct PlanResult {
   /// Sampled points with a valid normal left out because a pad resting on them would go into the
   /// cloud (PlanOptions::pad_fit_tolerance).
   std::size_t pad_misfits = 0;
+  /// Contacts counted edges, searched only as the last fallback (PlanOptions::max_contact_curvature;
+  /// when fewer than 3 others are left, every contact is searched at once).
+  std::size_t edge_points = 0;
   /// Of the contacts' mirrors (hidden back), how many the view allows (PlanOptions::check_mirrors);
   /// both 0 when no mirror was made.
   std::size_t mirrors = 0, possible_mirrors = 0;
@@ -887,6 +912,11 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   std::vector<PointIndex> index;
   in_root.reserve(in_cloud_frame.size());
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
+  std::vector<char> on_edge;            // of contacts: curvature above max_contact_curvature
+  std::vector<double> valid_curvature;  // of in_cloud_frame's contacts, in its order
+  valid_curvature.reserve(in_cloud_frame.size());
+  for (std::size_t k = 0; k < sample.size(); ++k)
+    if (normals.valid(k)) valid_curvature.push_back(normals.curvature[k]);
   for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
     const Contact& c = in_cloud_frame[k];
     if (options.pad_fit_tolerance >= 0.0 && !pad_fits(tree, c.position, c.normal, pad_radius, options.pad_fit_tolerance)) {
@@ -895,6 +925,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     }
     in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
     index.push_back(in_cloud_frame.cloud_index(k));
+    on_edge.push_back(valid_curvature[k] > options.max_contact_curvature);
+    result.edge_points += on_edge.back();
   }
   const ContactSet contacts(std::move(in_root), std::move(index));
   result.contacts = contacts.size();
@@ -951,25 +983,60 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const bool trust_mirror = static_cast<double>(possible_mirrors) >= options.min_possible_mirrors * static_cast<double>(mirrors.size());
   result.mirrors = mirrors.size();
   result.possible_mirrors = possible_mirrors;
-  // With hidden_contacts, the contacts and then their mirrors; a mirror within 3/4 of a voxel of
-  // a seen contact shows nothing new and is left out.
+  // The contacts the search may choose: those off the edges (max_contact_curvature). The
+  // completion and the clearance surface above keep every contact.
+  std::optional<ContactSet> off_edges;
+  if (result.edge_points > 0) {
+    std::vector<Contact> kept;
+    std::vector<PointIndex> kept_index;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      if (on_edge[k]) continue;
+      kept.push_back(contacts[k]);
+      kept_index.push_back(contacts.cloud_index(k));
+    }
+    if (kept.size() >= 3) off_edges.emplace(std::move(kept), std::move(kept_index));
+  }
+  const ContactSet& seen = off_edges ? *off_edges : contacts;
+  // With hidden_contacts, the contacts and then their mirrors: those the view allows, and not
+  // within 3/4 of a voxel of a seen contact (which shows nothing new).
+  const double too_close2 = 0.75 * 0.75 * options.voxel_leaf * options.voxel_leaf;
+  auto mirror_adds = [&](std::size_t k) {
+    return mirror_possible[k] &&
+           (contacts[contacts.nearest(mirrors[k].position)].position - mirrors[k].position).squaredNorm() >= too_close2;
+  };
   std::optional<ContactSet> with_hidden;
   if (options.hidden_contacts && trust_mirror) {
-    std::vector<Contact> all = contacts.contacts();
+    std::vector<Contact> all = seen.contacts();
     std::vector<PointIndex> index_all;
-    for (std::size_t k = 0; k < contacts.size(); ++k) index_all.push_back(contacts.cloud_index(k));
-    const double too_close2 = 0.75 * 0.75 * options.voxel_leaf * options.voxel_leaf;
+    for (std::size_t k = 0; k < seen.size(); ++k) index_all.push_back(seen.cloud_index(k));
     for (std::size_t k = 0; k < contacts.size(); ++k) {
-      const Contact& m = mirrors[k];
-      if (!mirror_possible[k]) continue;
-      if ((contacts[contacts.nearest(m.position)].position - m.position).squaredNorm() < too_close2) continue;
-      all.push_back(m);
+      if (on_edge[k] || !mirror_adds(k)) continue;
+      all.push_back(mirrors[k]);
       index_all.push_back(contacts.cloud_index(k));
     }
     with_hidden.emplace(std::move(all), std::move(index_all));
   }
   // The visible contacts come first in it: a triplet of the view is the same triplet in both.
-  const ContactSet& searched = with_hidden ? *with_hidden : contacts;
+  const ContactSet& searched = with_hidden ? *with_hidden : seen;
+  // With edges left out, the fallback's contacts: every contact, then (with hidden_contacts) the
+  // mirrors of every one.
+  std::optional<ContactSet> with_edges_set;
+  std::vector<std::size_t> with_edges_source;  // of each of its entries, the contact it is or mirrors
+  if (off_edges) {
+    std::vector<Contact> all = contacts.contacts();
+    std::vector<PointIndex> index_all;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      index_all.push_back(contacts.cloud_index(k));
+      with_edges_source.push_back(k);
+    }
+    for (std::size_t k = 0; with_hidden && k < contacts.size(); ++k) {
+      if (!mirror_adds(k)) continue;
+      all.push_back(mirrors[k]);
+      index_all.push_back(contacts.cloud_index(k));
+      with_edges_source.push_back(k);
+    }
+    with_edges_set.emplace(std::move(all), std::move(index_all));
+  }
 
   // 3. The search, one run per shape.
   t = Clock::now();
@@ -994,13 +1061,14 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   so.time_budget = std::max(1e-4, remaining() * options.search_fraction);
   Searcher configured = searcher;
   if constexpr (std::is_same_v<Searcher, Dpso>) configured.parameters = options.swarm;
-  result.searches = search_shapes(configured, contacts, objective, shapes, so, options.threads == 0 ? 0 : options.threads);
+  result.searches = search_shapes(configured, seen, objective, shapes, so, options.threads == 0 ? 0 : options.threads);
   result.seconds.search = since(t);
   struct Candidate {
     std::array<PointIndex, 3> indices;
     int desired_shape;
     TripletEvaluation evaluation;
     bool near_top = false;
+    bool with_edges = false;  // indices into with_edges_set, not searched
   };
   // The first K of every shape, then the reserve (those after K), each in shape order.
   std::vector<Candidate> candidates;
@@ -1019,7 +1087,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // A further search over `over` with `objective_again`, after the first: its budget a share of
   // what is left, its time and stops counted with the first's, and its triplets that `keep`
   // admits appended to the candidates (marked near_top as asked). Returns how many it appended.
-  auto search_again = [&](const ContactSet& over, const auto& objective_again, auto keep, bool near_top) -> std::size_t {
+  auto search_again = [&](const ContactSet& over, const auto& objective_again, auto keep, bool near_top,
+                          bool with_edges = false) -> std::size_t {
     const auto ts = Clock::now();
     SearchOptions again = so;
     again.time_budget = std::max(1e-4, remaining() * options.search_fraction);
@@ -1029,7 +1098,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     for (const auto& r : more) {
       if (r.stop == SearchStop::Deadline) result.deadline_hit = true;
       for (const auto& b : r.best) {
-        if (keep(b)) candidates.push_back({b.indices, r.desired_shape, b.evaluation, near_top});
+        if (keep(b)) candidates.push_back({b.indices, r.desired_shape, b.evaluation, near_top, with_edges});
       }
     }
     result.searches.insert(result.searches.end(), more.begin(), more.end());
@@ -1041,9 +1110,24 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   auto search_hidden = [&]() -> std::size_t {
     if (!with_hidden || hidden_searched || remaining() <= 0.0) return 0;
     hidden_searched = true;
-    return search_again(*with_hidden, objective, [&](const ScoredTriplet& b) {
-      return std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return i >= contacts.size(); });
-    }, false);
+    return search_again(
+        *with_hidden, objective,
+        [&](const ScoredTriplet& b) {
+          return std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return i >= seen.size(); });
+        },
+        false);
+  };
+  // With edges left out (max_contact_curvature): the search again over every contact, the
+  // mirrors too with hidden_contacts; its triplets with an edge contact appended.
+  auto search_with_edges = [&]() -> std::size_t {
+    if (!with_edges_set || remaining() <= 0.0) return 0;
+    return search_again(
+        *with_edges_set, objective,
+        [&](const ScoredTriplet& b) {
+          return std::any_of(b.indices.begin(), b.indices.end(),
+                             [&](PointIndex i) { return on_edge[with_edges_source[i]] != 0; });
+        },
+        false, true);
   };
   // With near_top_search: the search again over the same contacts, favouring triplets near the
   // view's top (NearTopPreference); its triplets not already candidates are appended.
@@ -1112,7 +1196,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   std::vector<char> deferred(all_tasks, 0);
   auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task, bool chase_reach) {
     using M = std::decay_t<decltype(man)>;
-    const Triplet triplet = searched.triplet(cand.indices);
+    const ContactSet& over = cand.with_edges ? *with_edges_set : searched;
+    const Triplet triplet = over.triplet(cand.indices);
     const auto th = Clock::now();
     auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left), std::nullopt, surface_ptr);
     // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
@@ -1123,8 +1208,9 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     Grasp g;
     for (std::size_t f = 0; f < 3; ++f) {
       g.contacts[f] = triplet[f];
-      g.cloud_indices[f] = searched.cloud_index(cand.indices[f]);
-      g.hidden[f] = cand.indices[f] >= contacts.size();
+      g.cloud_indices[f] = over.cloud_index(cand.indices[f]);
+      g.hidden[f] = cand.indices[f] >= (cand.with_edges ? contacts.size() : seen.size());
+      g.on_edge[f] = cand.with_edges && on_edge[with_edges_source[cand.indices[f]]];
     }
     g.desired_shape = cand.desired_shape;
     g.near_top = cand.near_top;
@@ -1296,6 +1382,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   if (!clear_one_before(tasks) && search_hidden() > 0) solve_appended();
   if (!clear_one_before(tasks) && search_near_top() > 0) solve_appended();
+  if (!clear_one_before(tasks) && search_with_edges() > 0) solve_appended();
   // Still no clear grasp: the deferred tasks solved again in full, their hand-arm rounds too.
   if (defer && !clear_one_before(tasks) && remaining() > 0.0) {
     std::vector<std::size_t> list;

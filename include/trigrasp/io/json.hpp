@@ -6,12 +6,14 @@
 // {
 //   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
-//             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud)},
+//             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
+//             "edge_points" (contacts on an edge, searched last: PlanOptions::max_contact_curvature)},
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
 //     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int,
-//                   "hidden": bool (on the completed hidden back, mirroring cloud_index)}] x3,
+//                   "hidden": bool (on the completed hidden back, mirroring cloud_index),
+//                   "on_edge": bool (the fallback's edge contact: Grasp::on_edge)}] x3,
 //     "desired_shape": int, "near_top": bool (found by PlanOptions::near_top_search), "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "robust": bool (force closure with the normals up to
@@ -79,20 +81,26 @@ inline std::string to_json(const PlanResult& r) {
   using detail::json_string;
   using detail::json_vector;
   std::ostringstream o;
-  o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false") << ",\n  \"reason\": " << json_string(r.reason)
-    << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage)) << ",\n  \"cloud\": {\"points\": " << r.cloud_points
-    << ", \"thinning_step\": " << r.thinning_step << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points << ", \"contacts\": " << r.contacts << ", \"pad_misfits\": " << r.pad_misfits
-    << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling) << ", \"normals\": " << json_number(r.seconds.normals)
-    << ", \"search\": " << json_number(r.seconds.search) << ", \"hand_ik\": " << json_number(r.seconds.hand_ik)
-    << ", \"arm_ik\": " << json_number(r.seconds.arm_ik) << ", \"total\": " << json_number(r.seconds.total)
+  o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false")
+    << ",\n  \"reason\": " << json_string(r.reason)
+    << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage))
+    << ",\n  \"cloud\": {\"points\": " << r.cloud_points << ", \"thinning_step\": " << r.thinning_step
+    << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points
+    << ", \"contacts\": " << r.contacts << ", \"pad_misfits\": " << r.pad_misfits
+    << ", \"edge_points\": " << r.edge_points << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling)
+    << ", \"normals\": " << json_number(r.seconds.normals) << ", \"search\": " << json_number(r.seconds.search)
+    << ", \"hand_ik\": " << json_number(r.seconds.hand_ik) << ", \"arm_ik\": " << json_number(r.seconds.arm_ik)
+    << ", \"total\": " << json_number(r.seconds.total)
     << "},\n  \"deadline_hit\": " << (r.deadline_hit ? "true" : "false") << ",\n  \"grasps\": [";
   for (std::size_t k = 0; k < r.grasps.size(); ++k) {
     const Grasp& g = r.grasps[k];
     o << (k ? "," : "") << "\n    {\"usable\": " << (g.usable() ? "true" : "false") << ", \"manipulator\": " << json_string(g.manipulator_label)
       << ", \"hand\": " << json_string(g.hand_name) << ", \"arm\": " << json_string(g.arm_name) << ",\n     \"contacts\": [";
     for (std::size_t f = 0; f < 3; ++f) {
-      o << (f ? ", " : "") << "{\"position\": " << json_vector(g.contacts[f].position) << ", \"normal\": " << json_vector(g.contacts[f].normal)
-        << ", \"cloud_index\": " << g.cloud_indices[f] << ", \"hidden\": " << (g.hidden[f] ? "true" : "false") << "}";
+      o << (f ? ", " : "") << "{\"position\": " << json_vector(g.contacts[f].position)
+        << ", \"normal\": " << json_vector(g.contacts[f].normal) << ", \"cloud_index\": " << g.cloud_indices[f]
+        << ", \"hidden\": " << (g.hidden[f] ? "true" : "false")
+        << ", \"on_edge\": " << (g.on_edge[f] ? "true" : "false") << "}";
     }
     const Eigen::Quaterniond q(g.palm_in_root.linear());
     o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"near_top\": " << (g.near_top ? "true" : "false") << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
