@@ -1018,25 +1018,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   }
   // The visible contacts come first in it: a triplet of the view is the same triplet in both.
   const ContactSet& searched = with_hidden ? *with_hidden : seen;
-  // With edges left out, the fallback's contacts: every contact, then (with hidden_contacts) the
-  // mirrors of every one.
+  // With edges left out, the fallback's contacts (made by search_with_edges, when it runs):
+  // every contact, then (with hidden_contacts) the mirrors of every one.
   std::optional<ContactSet> with_edges_set;
   std::vector<std::size_t> with_edges_source;  // of each of its entries, the contact it is or mirrors
-  if (off_edges) {
-    std::vector<Contact> all = contacts.contacts();
-    std::vector<PointIndex> index_all;
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-      index_all.push_back(contacts.cloud_index(k));
-      with_edges_source.push_back(k);
-    }
-    for (std::size_t k = 0; with_hidden && k < contacts.size(); ++k) {
-      if (!mirror_adds(k)) continue;
-      all.push_back(mirrors[k]);
-      index_all.push_back(contacts.cloud_index(k));
-      with_edges_source.push_back(k);
-    }
-    with_edges_set.emplace(std::move(all), std::move(index_all));
-  }
 
   // 3. The search, one run per shape.
   t = Clock::now();
@@ -1120,7 +1105,20 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // With edges left out (max_contact_curvature): the search again over every contact, the
   // mirrors too with hidden_contacts; its triplets with an edge contact appended.
   auto search_with_edges = [&]() -> std::size_t {
-    if (!with_edges_set || remaining() <= 0.0) return 0;
+    if (!off_edges || with_edges_set || remaining() <= 0.0) return 0;
+    std::vector<Contact> all = contacts.contacts();
+    std::vector<PointIndex> index_all;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      index_all.push_back(contacts.cloud_index(k));
+      with_edges_source.push_back(k);
+    }
+    for (std::size_t k = 0; with_hidden && k < contacts.size(); ++k) {
+      if (!mirror_adds(k)) continue;
+      all.push_back(mirrors[k]);
+      index_all.push_back(contacts.cloud_index(k));
+      with_edges_source.push_back(k);
+    }
+    with_edges_set.emplace(std::move(all), std::move(index_all));
     return search_again(
         *with_edges_set, objective,
         [&](const ScoredTriplet& b) {
