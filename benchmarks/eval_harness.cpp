@@ -7,15 +7,16 @@
 //
 //   ./build/benchmarks/trigrasp_eval [data_dir] [--views 8] [--seeds 3] [--mu 0.6] [--objects apple,mug] [--clearance]
 //                                    [--triplets K] [--area-fraction F] [--reserve R] [--mid-range-ik-starts]
-//                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S] [--hand-budget S]
-//                                    [--candidates] [--random-triplets] [--normal-error E] [--no-mirror-check]
+//                                    [--start-samples N] [--require-clear] [--hidden] [--point-symmetry] [--budget S]
+//                                    [--hand-budget S] [--candidates] [--random-triplets] [--normal-error E]
+//                                    [--no-mirror-check]
 //                                    [--min-possible-mirrors F] [--ik-starts N] [--min-passes N]
 //                                    [--screening-starts N] [--screened-keep N] [--trials]
 //                                    [--pad-fit-tolerance M] [--separation M]
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
-//                                    [--mirror-outset M] [--no-defer] [--thorough]
+//                                    [--mirror-outset M] [--pad-standoff S] [--no-defer] [--thorough]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -50,9 +51,11 @@
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
 // PlanOptions::mirror_outset (0.002 m: mirrored contacts moved out along their normals).
 // --no-defer: PlanOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
-// the object run at once rather than only when no clear grasp is found). --thorough:
-// trigrasp::thorough_options (--clearance --reserve 4 --hidden --near-top --ik-starts 6, the
-// best row); options after it override it.
+// the object run at once rather than only when no clear grasp is found). --pad-standoff:
+// HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --thorough:
+// trigrasp::thorough_options (--clearance --reserve 8 --hidden --near-top --ik-starts 6
+// --max-curvature 0.06 --normal-error 0.16 --pad-standoff 0.0005 --budget 3, the best row);
+// options after it override it.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "shared_data.hpp"
@@ -104,6 +107,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--max-curvature") && i + 1 < argc)
       options.plan.max_contact_curvature = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top")) options.plan.near_top_search = true;
+    else if (!std::strcmp(argv[i], "--pad-standoff") && i + 1 < argc)
+      options.plan.hand_ik.pad_standoff = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-defer")) options.plan.defer_intruding_reach = false;

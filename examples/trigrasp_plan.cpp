@@ -37,6 +37,8 @@ void print_help() {
       "  --pad-fit-tolerance T  metres (default 0.002): a sampled point is no contact when a fingertip\n"
       "                      pad resting on it along its normal would come closer than its radius\n"
       "                      less T to a cloud point; negative: no such check\n"
+      "  --pad-standoff S    metres (default 0): each fingertip pad is aimed S short of its contact,\n"
+      "                      along the normal, a margin for the sensor's noise\n"
       "  --max-curvature C   surface variation (0 to 1/3; default 1: none) above which a contact is an\n"
       "                      edge, searched only when no other grasp is clear, usable and robust\n"
       "  --seed N            search seed (default 1); the same seed gives the same grasp\n"
@@ -50,7 +52,8 @@ void print_help() {
       "  --ik-starts N       hand IK passes per triplet while none succeeds (default 3; the first\n"
       "                      from sampled hand configurations, later ones from random joints)\n"
       "  --thorough          --clearance --reserve 8 --hidden-contacts --near-top --ik-starts 6\n"
-      "                      --max-curvature 0.06 --normal-error 0.16, and --budget 3 unless longer\n"
+      "                      --max-curvature 0.06 --normal-error 0.16 --pad-standoff 0.0005, and\n"
+      "                      --budget 3 unless longer\n"
       "                      (trigrasp::thorough_options): the settings that pass most often on the\n"
       "                      evaluation harness, several times slower; later options override them\n"
       "  --reserve R         keep R more triplets per shape, solved only when no grasp is clear of the\n"
@@ -123,6 +126,8 @@ int main(int argc, char** argv) {
       options.mu = number(i, argc, argv, "--mu");
     } else if (a == "--normal-error") {
       options.normal_error = number(i, argc, argv, "--normal-error");
+    } else if (a == "--pad-standoff") {
+      options.hand_ik.pad_standoff = number(i, argc, argv, "--pad-standoff");
     } else if (a == "--max-curvature") {
       options.max_contact_curvature = number(i, argc, argv, "--max-curvature");
     } else if (a == "--pad-fit-tolerance") {

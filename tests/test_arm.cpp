@@ -173,3 +173,50 @@ TEST_CASE("hand and arm IK together: objective, pad and inequality gradients mat
   MESSAGE("worst gradient error " << worst);
   CHECK(worst < 1e-6);
 }
+
+TEST_CASE("hand and arm IK together: poses made by forward kinematics reached, pads a standoff short of contacts") {
+  const IcubRightHand hand;
+  const IcubRightArm arm;
+  HandIkOptions o;
+  o.pad_standoff = 0.003;  // three times the position tolerance: pads aimed at the contacts would fail
+  Rng rng(31);
+  int tried = 0, solved = 0;
+  while (tried < 20) {
+    // Arm and hand joints drawn at random; the contacts under their pads, (radius + standoff)
+    // along the normals, which face the pads' pushing directions.
+    const IcubRightArm::Joints qa = random_feasible_joints(arm, rng);
+    IcubRightHand::Joints qh;
+    for (int k = 0; k < IcubRightHand::kActuatedJoints; ++k)
+      qh[k] = hand.lower_limits()[k] + (0.05 + 0.9 * rng.uniform()) * (hand.upper_limits()[k] - hand.lower_limits()[k]);
+    const Eigen::Isometry3d palm = arm.end_effector(qa);
+    const auto tips = hand.fingertips(qh);
+    Triplet contacts;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (std::size_t f = 0; f < 3; ++f) {
+      contacts[f].normal = -(palm.linear() * tips[f].push);
+      contacts[f].position = palm * tips[f].position - (hand.fingertip_radius() + o.pad_standoff) * contacts[f].normal;
+      centroid += contacts[f].position / 3.0;
+    }
+    const Ellipsoid object = Ellipsoid::sphere(centroid, 0.01);
+    if (detail::inflated(object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) <= 1.0)
+      continue;
+    ++tried;
+    // Started away from the pose: every arm joint 0.05 rad off, the hand at mid-range.
+    IcubRightArm::Joints start = qa;
+    for (int k = 0; k < IcubRightArm::kJoints; ++k) start[k] += 0.05 * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+    start = start.cwiseMax(arm.lower_limits()).cwiseMin(arm.upper_limits());
+    const IcubRightHand::Joints mid = (hand.lower_limits() + hand.upper_limits()) / 2;
+    const auto r =
+        solve_hand_arm(hand, arm, Eigen::Isometry3d::Identity(), contacts, {0, 1, 2}, object, start, mid, o, 0.5);
+    if (!r.success()) continue;
+    ++solved;
+    const auto got = hand.fingertips(r.joints);
+    const Eigen::Isometry3d reached = arm.end_effector(r.arm_joints);
+    for (std::size_t f = 0; f < 3; ++f)
+      CHECK((reached * got[f].position -
+             (contacts[f].position + (hand.fingertip_radius() + o.pad_standoff) * contacts[f].normal))
+                .norm() < 1e-3);
+  }
+  MESSAGE("solved " << solved << " of " << tried);
+  CHECK(solved >= 10);
+}

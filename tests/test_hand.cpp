@@ -318,6 +318,20 @@ TEST_CASE_TEMPLATE("hand IK round trip: contacts made by forward kinematics are 
   CHECK(solved >= 95);
 }
 
+TEST_CASE_TEMPLATE("hand IK pad_standoff: each pad stops the standoff short of its contact, along the normal", H,
+                   TRIGRASP_TEST_HANDS) {
+  const H hand;
+  HandIkOptions o;
+  o.pad_standoff = 0.003;  // three times the position tolerance: pads aimed at the contacts would fail
+  const HandIk<H> ik(hand, o);
+  const auto [tried, solved, worst_error] = trigrasp::test::round_trip(ik, hand, 40, 77, o.pad_standoff);
+  MESSAGE(hand.name() << ": solved " << solved << " of " << tried << ", worst pad error " << worst_error * 1e3
+                      << " mm");
+  CHECK(solved >= 30);
+  o.pad_standoff = -1e-3;
+  CHECK_THROWS_AS(o.validate(), std::invalid_argument);
+}
+
 // A LocalSolver policy that counts its calls and hands them to SLSQP.
 struct CountingSolver {
   std::shared_ptr<int> calls = std::make_shared<int>(0);

@@ -719,6 +719,7 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
   CHECK(o.hand_ik.starts == 6);
   CHECK(o.max_contact_curvature == 0.06);
   CHECK(o.normal_error == 0.16);
+  CHECK(o.hand_ik.pad_standoff == 0.0005);
   CHECK(thorough_options().time_budget == 3.0);  // a shorter budget is raised: the fallbacks need it
   CHECK_NOTHROW(o.validate());
   const PlanResult r = plan(view_of(box).points, o);

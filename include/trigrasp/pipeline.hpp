@@ -326,11 +326,12 @@ struct PlanOptions {
 /// the palm clear of the view completed by symmetry; eight reserve triplets per shape, the hidden
 /// back's contacts, the search near the top and the edges (max_contact_curvature 0.06) as
 /// fallbacks; normals trusted to 0.16 rad (normal_error); six hand IK passes per triplet while
-/// none succeeds (the deferred hand-arm rounds pay for them); and a budget of at least 3 s, which
-/// the fallbacks need (a longer one of the caller's is kept). The harness's best row
-/// (trigrasp_eval --thorough; trigrasp-plan --thorough): on 288 single views of six YCB objects
-/// (--seeds 6) 269 grasps pass on the complete mesh, at a median plan of 478 ms; the same
-/// settings within 1 s pass 258 (the soup can's plans are cut short), the defaults 37.
+/// none succeeds (the deferred hand-arm rounds pay for them); the pads aimed 0.5 mm short of the
+/// contacts (HandIkOptions::pad_standoff); and a budget of at least 3 s, which the fallbacks need
+/// (a longer one of the caller's is kept). The harness's best row (trigrasp_eval --thorough;
+/// trigrasp-plan --thorough): on 288 single views of six YCB objects (--seeds 6) 271-272 grasps
+/// pass on the complete mesh, at a median plan of about 380 ms (269 without the standoff); the
+/// same settings within 1 s passed 258 (the soup can's plans are cut short), the defaults 37.
 inline PlanOptions thorough_options(PlanOptions options = {}) {
   options.hand_ik.phalanx_clearance = true;
   options.reserve_triplets_per_shape = 8;
@@ -339,6 +340,7 @@ inline PlanOptions thorough_options(PlanOptions options = {}) {
   options.max_contact_curvature = 0.06;
   options.normal_error = 0.16;
   options.hand_ik.starts = 6;
+  options.hand_ik.pad_standoff = 0.0005;
   options.time_budget = std::max(options.time_budget, 3.0);
   return options;
 }

@@ -57,10 +57,11 @@ struct RoundTrip {
 };
 /// Solves `tries` triplets made by forward kinematics (those whose palm is outside the object)
 /// and checks every success independently, by forward kinematics of the returned joints at the
-/// returned palm pose: pads on their targets (1 mm), pushing into the surface, joints within
+/// returned palm pose: pads on their targets (1 mm; a target is its contact plus the fingertip
+/// radius and `standoff`, metres, along the normal), pushing into the surface, joints within
 /// limits, palm outside, a proper rotation.
 template <class Ik, class H>
-RoundTrip round_trip(const Ik& ik, const H& hand, int tries, std::uint64_t seed) {
+RoundTrip round_trip(const Ik& ik, const H& hand, int tries, std::uint64_t seed, double standoff = 0.0) {
   Rng rng(seed);
   RoundTrip r;
   while (r.tried < tries) {
@@ -73,7 +74,8 @@ RoundTrip round_trip(const Ik& ik, const H& hand, int tries, std::uint64_t seed)
     const auto tips = hand.fingertips(s.joints);
     for (std::size_t f = 0; f < 3; ++f) {
       const auto& c = made.contacts[static_cast<std::size_t>(s.contact_of_finger[f])];
-      const double error = (s.palm * tips[f].position - (c.position + hand.fingertip_radius() * c.normal)).norm();
+      const double error =
+          (s.palm * tips[f].position - (c.position + (hand.fingertip_radius() + standoff) * c.normal)).norm();
       r.worst_error = std::max(r.worst_error, error);
       CHECK(error < 1e-3);
       CHECK((s.palm.linear() * tips[f].push).dot(c.normal) < 0.0);  // pushes into the surface

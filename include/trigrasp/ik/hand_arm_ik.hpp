@@ -186,7 +186,7 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   for (std::size_t f = 0; f < 3; ++f) {
     const Contact& c = contacts[static_cast<std::size_t>(contact_of_finger[f])];
     p.normal[f] = c.normal;
-    p.target[f] = c.position + hand.fingertip_radius() * c.normal;
+    p.target[f] = c.position + (hand.fingertip_radius() + options.pad_standoff) * c.normal;
   }
   const int n = p.variables();
   std::vector<double> x(static_cast<std::size_t>(n)), lo(x.size()), hi(x.size());

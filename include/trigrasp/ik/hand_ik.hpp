@@ -105,6 +105,11 @@ struct HandIkOptions {
   int start_samples = 1024;
   int min_passes = 1;                ///< passes made even after a success (more: a better optimum, slower)
   bool pads_as_equalities = true;    ///< pads exactly on the targets (9 equalities) rather than within the tolerance (3 inequalities)
+  /// Metres (>= 0): each pad centre is aimed at its contact plus (fingertip_radius() + pad_standoff)
+  /// along the contact's normal, so the pad stops this short of the sensed surface. A margin for
+  /// the sensor's noise and for hands whose last phalanx capsule is wider than the pad: the iCub's
+  /// is 0.5 mm wider, so a pad exactly on the surface already puts that capsule 0.5 mm into it.
+  double pad_standoff = 0.0;
   /// Keep the ends and midpoints of the phalanges' and the palm's capsules outside the object
   /// by their radii (not the capsules that end at a pad, which touch by design): outside the
   /// ellipsoid grown by the radius, or, when solve_all is given a SurfaceModel, at least a
@@ -127,6 +132,7 @@ struct HandIkOptions {
     if (screening_starts < 1) detail::throw_invalid(w, "screening_starts", screening_starts, "must be at least 1");
     if (min_passes < 1) detail::throw_invalid(w, "min_passes", min_passes, "must be at least 1");
     if (start_samples < 0) detail::throw_invalid(w, "start_samples", start_samples, "must not be negative");
+    detail::require_non_negative(w, "pad_standoff", pad_standoff);
   }
 };
 
@@ -888,8 +894,10 @@ class HandIk {
     }
     start_table_ = std::move(table);
   }
-  /// Where a pad centre goes for a contact: moved out by the fingertip radius along the normal.
-  Eigen::Vector3d pad_target(const Contact& c) const { return c.position + hand_.fingertip_radius() * c.normal; }
+  /// Where a pad centre goes for a contact: moved out along the normal by the fingertip radius and pad_standoff.
+  Eigen::Vector3d pad_target(const Contact& c) const {
+    return c.position + (hand_.fingertip_radius() + options_.pad_standoff) * c.normal;
+  }
   /// The distances between the targets (contacts moved out by the fingertip radius) fit the
   /// sampled pad spans of the fingers they are assigned to, with a margin for unsampled extremes.
   bool within_spans(const Triplet& contacts, const std::array<int, 3>& contact_of_finger) const {
