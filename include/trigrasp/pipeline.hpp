@@ -985,19 +985,28 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const bool trust_mirror = static_cast<double>(possible_mirrors) >= options.min_possible_mirrors * static_cast<double>(mirrors.size());
   result.mirrors = mirrors.size();
   result.possible_mirrors = possible_mirrors;
+  // The searched sets are made of the contacts that take_contact admits, then the mirrors that
+  // take_mirror admits (both by contact index), each entry with its seen point's cloud index and,
+  // into `source` when given, the contact it is or mirrors.
+  auto gather = [&](auto take_contact, auto take_mirror, std::vector<std::size_t>* source) {
+    std::vector<Contact> picked;
+    std::vector<PointIndex> picked_index;
+    auto add = [&](const Contact& c, std::size_t k) {
+      picked.push_back(c);
+      picked_index.push_back(contacts.cloud_index(k));
+      if (source) source->push_back(k);
+    };
+    for (std::size_t k = 0; k < contacts.size(); ++k)
+      if (take_contact(k)) add(contacts[k], k);
+    for (std::size_t k = 0; k < contacts.size(); ++k)
+      if (take_mirror(k)) add(mirrors[k], k);
+    return ContactSet(std::move(picked), std::move(picked_index));
+  };
   // The contacts the search may choose: those off the edges (max_contact_curvature). The
   // completion and the clearance surface above keep every contact.
   std::optional<ContactSet> off_edges;
-  if (result.edge_points > 0) {
-    std::vector<Contact> kept;
-    std::vector<PointIndex> kept_index;
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-      if (on_edge[k]) continue;
-      kept.push_back(contacts[k]);
-      kept_index.push_back(contacts.cloud_index(k));
-    }
-    if (kept.size() >= 3) off_edges.emplace(std::move(kept), std::move(kept_index));
-  }
+  if (result.edge_points > 0 && contacts.size() - result.edge_points >= 3)
+    off_edges.emplace(gather([&](std::size_t k) { return !on_edge[k]; }, [](std::size_t) { return false; }, nullptr));
   const ContactSet& seen = off_edges ? *off_edges : contacts;
   // With hidden_contacts, the contacts and then their mirrors: those the view allows, and not
   // within 3/4 of a voxel of a seen contact (which shows nothing new).
@@ -1008,15 +1017,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   std::optional<ContactSet> with_hidden;
   if (options.hidden_contacts && trust_mirror) {
-    std::vector<Contact> all = seen.contacts();
-    std::vector<PointIndex> index_all;
-    for (std::size_t k = 0; k < seen.size(); ++k) index_all.push_back(seen.cloud_index(k));
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-      if (on_edge[k] || !mirror_adds(k)) continue;
-      all.push_back(mirrors[k]);
-      index_all.push_back(contacts.cloud_index(k));
-    }
-    with_hidden.emplace(std::move(all), std::move(index_all));
+    with_hidden.emplace(gather([&](std::size_t k) { return !off_edges || !on_edge[k]; },
+                               [&](std::size_t k) { return !on_edge[k] && mirror_adds(k); }, nullptr));
   }
   // The visible contacts come first in it: a triplet of the view is the same triplet in both.
   const ContactSet& searched = with_hidden ? *with_hidden : seen;
@@ -1108,19 +1110,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // mirrors too with hidden_contacts; its triplets with an edge contact appended.
   auto search_with_edges = [&]() -> std::size_t {
     if (!off_edges || with_edges_set || remaining() <= 0.0) return 0;
-    std::vector<Contact> all = contacts.contacts();
-    std::vector<PointIndex> index_all;
-    for (std::size_t k = 0; k < contacts.size(); ++k) {
-      index_all.push_back(contacts.cloud_index(k));
-      with_edges_source.push_back(k);
-    }
-    for (std::size_t k = 0; with_hidden && k < contacts.size(); ++k) {
-      if (!mirror_adds(k)) continue;
-      all.push_back(mirrors[k]);
-      index_all.push_back(contacts.cloud_index(k));
-      with_edges_source.push_back(k);
-    }
-    with_edges_set.emplace(std::move(all), std::move(index_all));
+    with_edges_set.emplace(gather([](std::size_t) { return true; },
+                                  [&](std::size_t k) { return with_hidden && mirror_adds(k); }, &with_edges_source));
     return search_again(
         *with_edges_set, objective,
         [&](const ScoredTriplet& b) {
