@@ -859,3 +859,42 @@ TEST_CASE(
       CHECK((clear_without_edges && !any_edge));
   }
 }
+
+// Every point of a sphere's view is curved, so with max_contact_curvature = 0 every contact counts
+// as an edge: with fewer than 3 off the edges, the plan searches all of them at once, the hidden
+// back's mirrors included, just as with no edge threshold at all. The two plans must then be the
+// same grasps, differing only in on_edge. max_intrusion = -1 m makes no grasp count clear, so
+// that the hidden back is searched.
+TEST_CASE("plan with max_contact_curvature: a view that is all edges is searched whole, its hidden back included") {
+  const Scene scene = sphere_at(kObject);
+  const auto view = view_of(scene.shape);
+  PlanOptions o = options_for(scene);
+  o.hidden_contacts = true;
+  o.max_intrusion = -1.0;
+  o.time_budget = 30.0;  // no deadline may decide anything here
+  o.hand_ik.time_budget = 30.0;
+  o.arm_ik.time_budget = 30.0;
+  const PlanResult plain = plan(view.points, o);
+  o.max_contact_curvature = 0.0;
+  const PlanResult edges = plan(view.points, o);
+  REQUIRE(plain.found());
+  REQUIRE(edges.found());
+  CHECK(plain.edge_points == 0);
+  CHECK(edges.edge_points == edges.contacts);
+  REQUIRE(edges.grasps.size() == plain.grasps.size());
+  bool any_hidden = false;
+  for (std::size_t i = 0; i < plain.grasps.size(); ++i) {
+    const Grasp& a = plain.grasps[i];
+    const Grasp& b = edges.grasps[i];
+    CAPTURE(i);
+    for (std::size_t f = 0; f < 3; ++f) {
+      CHECK(b.cloud_indices[f] == a.cloud_indices[f]);
+      CHECK(b.hidden[f] == a.hidden[f]);
+      CHECK((b.contacts[f].position - a.contacts[f].position).norm() < 1e-12);
+      CHECK_FALSE(a.on_edge[f]);
+      CHECK(b.on_edge[f]);
+      any_hidden = any_hidden || b.hidden[f];
+    }
+  }
+  CHECK(any_hidden);
+}

@@ -27,6 +27,17 @@
 // Link trigrasp::ik (NLopt).
 #pragma once
 
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <span>
+#include <tuple>
+#include <unordered_map>
+
 #include "arm/arm_model.hpp"
 #include "arm/icub_arm.hpp"
 #include "cloud/kdtree.hpp"
@@ -44,16 +55,6 @@
 #include "search/contact_set.hpp"
 #include "search/dpso.hpp"
 #include "search/shapes.hpp"
-
-#include <chrono>
-#include <cstdint>
-#include <cmath>
-#include <functional>
-#include <limits>
-#include <optional>
-#include <span>
-#include <tuple>
-#include <unordered_map>
 
 namespace trigrasp {
 
@@ -353,7 +354,8 @@ struct Grasp {
   /// seen point that cloud_indices names.
   std::array<bool, 3> hidden{false, false, false};
   /// The contact (or the seen point it mirrors) is on an edge (PlanOptions::max_contact_curvature):
-  /// found by the fallback search over every contact.
+  /// found by the fallback search over every contact, or by the first search when fewer than 3
+  /// contacts are off the edges (all are then searched at once).
   std::array<bool, 3> on_edge{false, false, false};
   int desired_shape = 0;                         ///< the search run that found it
   /// Found by the search near the top (PlanOptions::near_top_search): its shape_cost and
@@ -1004,9 +1006,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   // The contacts the search may choose: those off the edges (max_contact_curvature). The
   // completion and the clearance surface above keep every contact.
+  // With fewer than 3 off them, every contact (and mirror) is searched at once, edges included.
   std::optional<ContactSet> off_edges;
+  std::vector<std::size_t> off_edges_source, with_hidden_source, every_contact(contacts.size());
+  std::iota(every_contact.begin(), every_contact.end(), std::size_t{0});
   if (result.edge_points > 0 && contacts.size() - result.edge_points >= 3)
-    off_edges.emplace(gather([&](std::size_t k) { return !on_edge[k]; }, [](std::size_t) { return false; }, nullptr));
+    off_edges.emplace(
+        gather([&](std::size_t k) { return !on_edge[k]; }, [](std::size_t) { return false; }, &off_edges_source));
   const ContactSet& seen = off_edges ? *off_edges : contacts;
   // With hidden_contacts, the contacts and then their mirrors: those the view allows, and not
   // within 3/4 of a voxel of a seen contact (which shows nothing new).
@@ -1017,11 +1023,15 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   };
   std::optional<ContactSet> with_hidden;
   if (options.hidden_contacts && trust_mirror) {
-    with_hidden.emplace(gather([&](std::size_t k) { return !off_edges || !on_edge[k]; },
-                               [&](std::size_t k) { return !on_edge[k] && mirror_adds(k); }, nullptr));
+    auto searched_contact = [&](std::size_t k) { return !off_edges || !on_edge[k]; };
+    with_hidden.emplace(gather(
+        searched_contact, [&](std::size_t k) { return searched_contact(k) && mirror_adds(k); }, &with_hidden_source));
   }
   // The visible contacts come first in it: a triplet of the view is the same triplet in both.
   const ContactSet& searched = with_hidden ? *with_hidden : seen;
+  // Of each entry of `searched`, the contact it is or mirrors.
+  const std::vector<std::size_t>& searched_source =
+      with_hidden ? with_hidden_source : (off_edges ? off_edges_source : every_contact);
   // With edges left out, the fallback's contacts (made by search_with_edges, when it runs):
   // every contact, then (with hidden_contacts) the mirrors of every one.
   std::optional<ContactSet> with_edges_set;
@@ -1201,7 +1211,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       g.contacts[f] = triplet[f];
       g.cloud_indices[f] = over.cloud_index(cand.indices[f]);
       g.hidden[f] = cand.indices[f] >= (cand.with_edges ? contacts.size() : seen.size());
-      g.on_edge[f] = cand.with_edges && on_edge[with_edges_source[cand.indices[f]]];
+      g.on_edge[f] = on_edge[(cand.with_edges ? with_edges_source : searched_source)[cand.indices[f]]] != 0;
     }
     g.desired_shape = cand.desired_shape;
     g.near_top = cand.near_top;
