@@ -1,13 +1,14 @@
 // Arm models and arm IK: the Jacobian and the IK objective's gradient against central finite
 // differences; round trips (poses made by forward kinematics are reached, checked
 // independently); an unreachable pose says so; manipulability against singular values.
+#include <doctest/doctest.h>
+
+#include <Eigen/SVD>
 #include <trigrasp/arm/icub_arm.hpp>
 #include <trigrasp/ik/arm_ik.hpp>
 #include <trigrasp/ik/hand_arm_ik.hpp>
 
-#include <doctest/doctest.h>
-
-#include <Eigen/SVD>
+#include "support/surfaces.hpp"
 
 using namespace trigrasp;
 
@@ -125,6 +126,8 @@ TEST_CASE("the joint-limit factor is 0 at a limit and grows toward the middle") 
   CHECK(joint_limit_factor(mid, lo, hi) == doctest::Approx(1.0 - std::exp(-10 * 0.25)));
 }
 
+// The clearance rows (phalanx clearance) are checked too: every third trial none, then kept out
+// of the grown ellipsoids, then out of a sampled sphere's surface.
 TEST_CASE("hand and arm IK together: objective, pad and inequality gradients match central finite differences") {
   const IcubRightHand hand;
   const IcubRightArm arm;
@@ -140,9 +143,17 @@ TEST_CASE("hand and arm IK together: objective, pad and inequality gradients mat
   std::tie(p.a, p.b) = arm.linear_constraints();
   p.palm_centre = detail::palm_centre_of(hand);
   p.palm_in_ee.translation() << 0.01, -0.02, 0.005;  // a non-trivial mounting, to test the Jacobian shift
-  const int n = 18, m = 1 + static_cast<int>(p.a.rows());
+  const auto clearance = HandIk<IcubRightHand>(hand).clearance_for(p.object);
+  REQUIRE(!clearance.empty());
+  // Near the palm at the arm's rest, so that the capsules are within its bandwidth.
+  const SurfaceModel surface = test::sampled_sphere(arm.end_effector(arm.rest()).translation(), 0.06, 2000);
+  const int n = 18;
   double worst = 0.0;
-  for (int trial = 0; trial < 10; ++trial) {
+  for (int trial = 0; trial < 15; ++trial) {
+    p.clearance = trial % 3 == 0 ? decltype(clearance){} : clearance;
+    p.surface = trial % 3 == 2 ? &surface : nullptr;
+    const int m = p.inequality_count();
+    CHECK(m == 1 + static_cast<int>(p.a.rows()) + static_cast<int>(p.clearance.size()));
     std::vector<double> x(n);
     for (int k = 0; k < 10; ++k) x[static_cast<std::size_t>(k)] = arm.rest()[k] + 0.2 * rng.normal();
     for (int k = 0; k < 8; ++k) x[10 + static_cast<std::size_t>(k)] = hand.lower_limits()[k] + rng.uniform() * (hand.upper_limits()[k] - hand.lower_limits()[k]);
@@ -219,4 +230,72 @@ TEST_CASE("hand and arm IK together: poses made by forward kinematics reached, p
   }
   MESSAGE("solved " << solved << " of " << tried);
   CHECK(solved >= 10);
+}
+
+// With the hand IK's clearance points, the joint solve keeps the phalanges out of the object: a
+// sphere inside the grasp, which the capsules of the drawn configuration often cross. Checked by
+// the exact distance to the sphere at every clearance point (capsule radius minus its distance
+// from the sphere's surface), against the same solves without clearance (13 of 20 intruding;
+// with it 20 solved, 1 intruding).
+TEST_CASE("hand and arm IK together with phalanx clearance: the capsules kept out of a sphere inside the grasp") {
+  const IcubRightHand hand;
+  const IcubRightArm arm;
+  const HandIkOptions o;
+  const HandIk<IcubRightHand> hand_ik(hand, o);
+  Rng rng(37);
+  int tried = 0, intruding_without = 0, solved_with = 0, intruding_with = 0;
+  double worst_with = -1.0;
+  while (tried < 20) {
+    const IcubRightArm::Joints qa = random_feasible_joints(arm, rng);
+    IcubRightHand::Joints qh;
+    for (int k = 0; k < IcubRightHand::kActuatedJoints; ++k)
+      qh[k] = hand.lower_limits()[k] + (0.05 + 0.9 * rng.uniform()) * (hand.upper_limits()[k] - hand.lower_limits()[k]);
+    const Eigen::Isometry3d palm = arm.end_effector(qa);
+    const auto tips = hand.fingertips(qh);
+    Triplet contacts;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    for (std::size_t f = 0; f < 3; ++f) {
+      contacts[f].normal = -(palm.linear() * tips[f].push);
+      contacts[f].position = palm * tips[f].position - hand.fingertip_radius() * contacts[f].normal;
+      centroid += contacts[f].position / 3.0;
+    }
+    double nearest_pad = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < 3; ++f)
+      nearest_pad = std::min(nearest_pad, (palm * tips[f].position - centroid).norm());
+    const double radius = 0.5 * (nearest_pad - hand.fingertip_radius());
+    if (radius < 0.005) continue;
+    const Ellipsoid object = Ellipsoid::sphere(centroid, radius);
+    if (detail::inflated(object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) <= 1.0)
+      continue;
+    ++tried;
+    // Deepest clearance point of a solution, metres (> 0: into the sphere).
+    auto intrusion = [&](const auto& r) {
+      const auto caps = hand.capsules(r.joints);
+      double worst = -1.0;
+      for (const auto& k : hand_ik.clearance_for(object)) {
+        const Eigen::Vector3d p = r.palm * (caps[k.capsule].a + k.along * (caps[k.capsule].b - caps[k.capsule].a));
+        worst = std::max(worst, k.radius - ((p - centroid).norm() - radius));
+      }
+      return worst;
+    };
+    IcubRightArm::Joints start = qa;
+    for (int k = 0; k < IcubRightArm::kJoints; ++k) start[k] += 0.05 * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+    start = start.cwiseMax(arm.lower_limits()).cwiseMin(arm.upper_limits());
+    const IcubRightHand::Joints mid = (hand.lower_limits() + hand.upper_limits()) / 2;
+    const auto free =
+        solve_hand_arm(hand, arm, Eigen::Isometry3d::Identity(), contacts, {0, 1, 2}, object, start, mid, o, 0.5);
+    if (free.success() && intrusion(free) > 1e-3) ++intruding_without;
+    const auto kept = solve_hand_arm(hand, arm, Eigen::Isometry3d::Identity(), contacts, {0, 1, 2}, object, start, mid,
+                                     o, 0.5, hand_ik.clearance_for(object));
+    if (!kept.success()) continue;
+    ++solved_with;
+    worst_with = std::max(worst_with, intrusion(kept));
+    intruding_with += intrusion(kept) > 1e-4;
+  }
+  MESSAGE("without clearance " << intruding_without << " of 20 solved intruding; with it " << solved_with << " solved, "
+                               << intruding_with << " intruding, deepest " << worst_with * 1e3 << " mm");
+  // SLSQP may end on a violated inequality (the result's success is about the pads): rarely.
+  CHECK(intruding_without >= 5);
+  CHECK(solved_with >= 10);
+  CHECK(intruding_with <= intruding_without / 4);
 }

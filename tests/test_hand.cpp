@@ -1,15 +1,15 @@
 // Hand models and hand IK: every analytic Jacobian and IK gradient against central finite
 // differences; the iCub's fingertips against the published straight-finger positions; round
 // trips (contacts made by forward kinematics are solved); triplets wider than the hand; bad input.
+#include <doctest/doctest.h>
+
+#include <numbers>
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/ik/hand_ik.hpp>
 
 #include "support/hand_triplets.hpp"
-
-#include <doctest/doctest.h>
-
-#include <numbers>
+#include "support/surfaces.hpp"
 
 using namespace trigrasp;
 using trigrasp::test::random_joints;
@@ -25,23 +25,7 @@ struct NumericCapsulesHand : IcubRightHand {
 };
 static_assert(HandModel<NumericCapsulesHand> && !HasCapsuleJacobians<NumericCapsulesHand>);
 #define TRIGRASP_TEST_HANDS IcubRightHand, IcubLeftHand, IcubRightHandV2_5, BarrettHand
-
-namespace {
-
-// A sphere sampled on a Fibonacci lattice, normals outward.
-SurfaceModel sampled_sphere(const Eigen::Vector3d& centre, double radius, int n) {
-  std::vector<Eigen::Vector3d> points, normals;
-  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
-  for (int i = 0; i < n; ++i) {
-    const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
-    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i), z);
-    points.push_back(centre + radius * u);
-    normals.push_back(u);
-  }
-  return SurfaceModel(points, normals, 0.01);
-}
-
-}  // namespace
+using test::sampled_sphere;
 
 TEST_CASE("surface model: signed distance of a sampled sphere against the exact one, gradient against central differences") {
   const Eigen::Vector3d c(-0.3, 0.0, 0.0);

@@ -1302,10 +1302,18 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       // hand solution's fingers. The palm is then where the arm puts it: reachable by construction.
       if (rounds && !reached && have_arm && g.hand_ik_success && options.joint_hand_arm && remaining() > 0.0) {
         const auto th2 = Clock::now();
-        const auto j = solve_hand_arm(man.hand, man.arm, man.palm_in_end_effector, triplet, g.contact_of_finger, object,
-                                      typename ArmIk<std::decay_t<decltype(man.arm)>>::Joints(g.arm_joints),
-                                      typename HandIk<std::decay_t<decltype(man.hand)>>::Joints(g.hand_joints), options.hand_ik,
-                                      std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())));
+        // With phalanx clearance its capsule points are kept out as in the hand IK; when that
+        // fails, solved again without them: a reachable grasp that intrudes rather than none.
+        auto joint_solve = [&](bool clearance) {
+          return solve_hand_arm(man.hand, man.arm, man.palm_in_end_effector, triplet, g.contact_of_finger, object,
+                                typename ArmIk<std::decay_t<decltype(man.arm)>>::Joints(g.arm_joints),
+                                typename HandIk<std::decay_t<decltype(man.hand)>>::Joints(g.hand_joints),
+                                options.hand_ik, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())),
+                                clearance ? hand_ik.clearance_for(object) : decltype(hand_ik.clearance_for(object)){},
+                                surface_ptr);
+        };
+        auto j = joint_solve(options.hand_ik.phalanx_clearance);
+        if (!j.success() && options.hand_ik.phalanx_clearance && remaining() > 0.0) j = joint_solve(false);
         const double joint_seconds = since(th2);
         hand_seconds[task] += joint_seconds;
         arm_seconds[task] -= joint_seconds;

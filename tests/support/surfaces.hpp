@@ -2,18 +2,30 @@
 // and on triangle meshes, and random triplets of them.
 #pragma once
 
-#include <trigrasp/contact.hpp>
-#include <trigrasp/io/obj.hpp>
-#include <trigrasp/random.hpp>
-
 #include <Eigen/Geometry>
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <trigrasp/contact.hpp>
+#include <trigrasp/ik/surface.hpp>
+#include <trigrasp/io/obj.hpp>
+#include <trigrasp/random.hpp>
 #include <vector>
 
 namespace trigrasp::test {
+
+/// A sphere sampled on a Fibonacci lattice, normals outward, as a SurfaceModel.
+inline SurfaceModel sampled_sphere(const Eigen::Vector3d& centre, double radius, int n) {
+  std::vector<Eigen::Vector3d> points, normals;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+    const Eigen::Vector3d u(r * std::cos(golden * i), r * std::sin(golden * i), z);
+    points.push_back(centre + radius * u);
+    normals.push_back(u);
+  }
+  return SurfaceModel(points, normals, 0.01);
+}
 
 inline Eigen::Vector3d random_unit(Rng& rng) {
   for (;;) {

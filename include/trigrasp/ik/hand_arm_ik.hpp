@@ -4,7 +4,8 @@
 // Hand and arm IK solved together: the variables are the arm's joints and the hand's actuated
 // joints, the palm is where the arm puts it (so the pose is reachable by construction), and the
 // problem is the hand IK's: pads on their targets (9 equalities), the palm centre outside the
-// object's (grown) ellipsoid, joint limits and the arm's linear constraints; minimise
+// object's (grown) ellipsoid, joint limits and the arm's linear constraints, and with phalanx
+// clearance the hand IK's capsule points kept their radius out of the object; minimise
 // sum_i (1 + z_i . n_i). The planner uses it when the arm reaches none of the hand IK's palm
 // poses, starting from the arm's closest approach and that hand solution's finger joints.
 // Gradients: a point r attached to the palm moves with v = J_v dq + (J_w dq) x r, so
@@ -47,7 +48,14 @@ struct HandArmProblem {
   double tolerance = 1e-3;
   Eigen::MatrixXd a;
   Eigen::VectorXd b;
+  /// The hand IK's clearance points (HandIk::clearance_for): each keeps its capsule's radius
+  /// from `surface` when that is set, else stays outside its grown ellipsoid. Empty: none.
+  std::vector<typename HandIkProblem<H>::ClearancePoint> clearance;
+  const SurfaceModel* surface = nullptr;
   int evaluations = 0;
+
+  /// The palm, then the arm's A q <= b, then the clearance points.
+  int inequality_count() const { return 1 + static_cast<int>(a.rows()) + static_cast<int>(clearance.size()); }
 
   struct State {
     Eigen::Isometry3d palm;
@@ -108,7 +116,7 @@ struct HandArmProblem {
       }
     }
   }
-  // Inequalities: the palm outside, then the arm's A q <= b.
+  // Inequalities: the palm outside, then the arm's A q <= b, then the clearance points.
   void inequalities(unsigned m, double* result, const double* x, double* grad) const {
     const State s = state(x);
     const int n = variables();
@@ -127,6 +135,39 @@ struct HandArmProblem {
       if (grad) {
         for (int k = 0; k < na; ++k) grad[static_cast<std::size_t>(1 + row) * static_cast<std::size_t>(n) + static_cast<std::size_t>(k)] = a(row, k);
       }
+    }
+    if (!clearance.empty())
+      clearance_rows(result + 1 + a.rows(), s, x + na, grad ? grad + (1 + a.rows()) * n : nullptr);
+  }
+  // The hand IK's clearance rows (HandIkProblem::phalanges_outside) at this palm pose. Its
+  // variables are [p, w, q] with the palm rotation R exp(w); at w = 0 the arm moves them by
+  // dp = J_v dq and w = R^T J_w dq (J_w in the root frame), which gives the arm's columns.
+  void clearance_rows(double* result, const State& s, const double* hand_joints, double* grad) const {
+    HandIkProblem<H> hp;
+    hp.hand = hand;
+    hp.joints = nh;
+    hp.clearance = clearance;
+    hp.surface = surface;
+    hp.r0 = s.palm.linear();
+    const std::size_t hn = static_cast<std::size_t>(6 + nh), rows = clearance.size();
+    std::vector<double> hx(hn, 0.0);
+    for (int k = 0; k < 3; ++k) hx[static_cast<std::size_t>(k)] = s.palm.translation()[k];
+    std::copy(hand_joints, hand_joints + nh, hx.begin() + 6);
+    thread_local std::vector<double> hg;
+    hg.resize(grad ? rows * hn : 0);
+    hp.phalanges_outside(result, hx.data(), grad ? hg.data() : nullptr);
+    if (!grad) return;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> jv = s.jacobian.template topRows<3>();
+    const Eigen::Matrix<double, 3, Eigen::Dynamic> jw_palm =
+        s.palm.linear().transpose() * s.jacobian.template bottomRows<3>();
+    const auto n = static_cast<std::size_t>(variables());
+    for (std::size_t k = 0; k < rows; ++k) {
+      const double* g = hg.data() + k * hn;
+      const Eigen::RowVectorXd by_arm =
+          Eigen::Map<const Eigen::RowVector3d>(g) * jv + Eigen::Map<const Eigen::RowVector3d>(g + 3) * jw_palm;
+      double* out = grad + k * n;
+      for (int c = 0; c < na; ++c) out[c] = by_arm[c];
+      for (int c = 0; c < nh; ++c) out[na + c] = g[6 + c];
     }
   }
   static double nlopt_objective(unsigned, const double* x, double* grad, void* self) {
@@ -166,12 +207,17 @@ struct HandArmProblem {
 
 /// Solves hand and arm together for one assignment (contact_of_finger[f] is finger f's contact),
 /// from the given arm and hand joints. `object` is the object's ellipsoid (not grown).
+/// `clearance` (HandIk::clearance_for(object), with HandIkOptions::phalanx_clearance) keeps the
+/// phalanges out of `surface`, or out of the grown ellipsoids without one; the result's success
+/// does not depend on it: measure the intrusion (the planner does).
 template <class H, class A>
-HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::Isometry3d& palm_in_ee, const Triplet& contacts,
-                                     const std::array<int, 3>& contact_of_finger, const Ellipsoid& object,
-                                     const Eigen::Matrix<double, A::kJoints, 1>& arm_start,
-                                     const Eigen::Matrix<double, H::kActuatedJoints, 1>& hand_start, const HandIkOptions& options,
-                                     double time_budget) {
+HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::Isometry3d& palm_in_ee,
+                                     const Triplet& contacts, const std::array<int, 3>& contact_of_finger,
+                                     const Ellipsoid& object, const Eigen::Matrix<double, A::kJoints, 1>& arm_start,
+                                     const Eigen::Matrix<double, H::kActuatedJoints, 1>& hand_start,
+                                     const HandIkOptions& options, double time_budget,
+                                     std::vector<typename detail::HandIkProblem<H>::ClearancePoint> clearance = {},
+                                     const SurfaceModel* surface = nullptr) {
   detail::check_contact_input(contacts);
   detail::HandArmProblem<H, A> p;
   p.hand = &hand;
@@ -183,6 +229,8 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   p.palm_centre = detail::palm_centre_of(hand);
   p.tolerance = options.position_tolerance;
   std::tie(p.a, p.b) = arm.linear_constraints();
+  p.clearance = std::move(clearance);
+  p.surface = surface;
   for (std::size_t f = 0; f < 3; ++f) {
     const Contact& c = contacts[static_cast<std::size_t>(contact_of_finger[f])];
     p.normal[f] = c.normal;
@@ -203,64 +251,90 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
     x[static_cast<std::size_t>(p.na + k)] = std::clamp(hand_start[k], hlo[k], hhi[k]);
   }
   const auto t0 = std::chrono::steady_clock::now();
-  const std::vector<double> itol(static_cast<std::size_t>(1 + p.a.rows()), 1e-8);
-  {
-    // Phase 1: bring the pads onto their targets (from a far start SLSQP stalls on the
-    // equalities); the palm and the arm's constraints hold throughout.
-    detail::NloptHandle reach(NLOPT_LD_SLSQP, static_cast<unsigned>(n));
-    nlopt_set_lower_bounds(reach.get(), lo.data());
-    nlopt_set_upper_bounds(reach.get(), hi.data());
-    nlopt_set_min_objective(reach.get(), &detail::HandArmProblem<H, A>::nlopt_pad_error, &p);
-    nlopt_add_inequality_mconstraint(reach.get(), static_cast<unsigned>(itol.size()), &detail::HandArmProblem<H, A>::nlopt_inequalities, &p, itol.data());
-    nlopt_set_stopval(reach.get(), 0.01);  // every pad within a tenth of the tolerance
-    nlopt_set_xtol_rel(reach.get(), 1e-10);
-    nlopt_set_maxeval(reach.get(), options.max_evaluations);
-    nlopt_set_maxtime(reach.get(), std::max(1e-4, 0.5 * time_budget));
-    double f0 = 0.0;
-    nlopt_optimize(reach.get(), x.data(), &f0);
-  }
-  const double left = time_budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(n));
-  nlopt_set_lower_bounds(opt.get(), lo.data());
-  nlopt_set_upper_bounds(opt.get(), hi.data());
-  nlopt_set_min_objective(opt.get(), &detail::HandArmProblem<H, A>::nlopt_objective, &p);
-  const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
-  nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandArmProblem<H, A>::nlopt_pads, &p, tol.data());
-  nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(itol.size()), &detail::HandArmProblem<H, A>::nlopt_inequalities, &p, itol.data());
-  nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
-  nlopt_set_ftol_abs(opt.get(), options.ftol_abs);
-  nlopt_set_maxeval(opt.get(), options.max_evaluations);
-  nlopt_set_maxtime(opt.get(), std::max(1e-4, left));
-  double f = 0.0;
-  const nlopt_result status = nlopt_optimize(opt.get(), x.data(), &f);
+  const std::vector<double> itol(static_cast<std::size_t>(p.inequality_count()), 1e-8);
+  const std::vector<double> x0 = x;
+  // One attempt: phase 1 brings the pads onto their targets (from a far start SLSQP stalls on
+  // the equalities), phase 2 solves the whole problem by SLSQP.
+  auto attempt = [&](nlopt_algorithm reach_algorithm, double budget) {
+    x = x0;
+    const auto ta = std::chrono::steady_clock::now();
+    {
+      detail::NloptHandle reach(reach_algorithm, static_cast<unsigned>(n));
+      nlopt_set_lower_bounds(reach.get(), lo.data());
+      nlopt_set_upper_bounds(reach.get(), hi.data());
+      nlopt_set_min_objective(reach.get(), &detail::HandArmProblem<H, A>::nlopt_pad_error, &p);
+      if (reach_algorithm == NLOPT_LD_SLSQP)
+        nlopt_add_inequality_mconstraint(reach.get(), static_cast<unsigned>(itol.size()),
+                                         &detail::HandArmProblem<H, A>::nlopt_inequalities, &p, itol.data());
+      nlopt_set_stopval(reach.get(), 0.01);  // every pad within a tenth of the tolerance
+      nlopt_set_xtol_rel(reach.get(), 1e-10);
+      nlopt_set_maxeval(reach.get(), options.max_evaluations);
+      nlopt_set_maxtime(reach.get(), std::max(1e-4, 0.5 * budget));
+      double f0 = 0.0;
+      nlopt_optimize(reach.get(), x.data(), &f0);
+    }
+    const double left = budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
+    detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(n));
+    nlopt_set_lower_bounds(opt.get(), lo.data());
+    nlopt_set_upper_bounds(opt.get(), hi.data());
+    nlopt_set_min_objective(opt.get(), &detail::HandArmProblem<H, A>::nlopt_objective, &p);
+    const std::array<double, 9> tol{1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4, 1e-4};
+    nlopt_add_equality_mconstraint(opt.get(), 9, &detail::HandArmProblem<H, A>::nlopt_pads, &p, tol.data());
+    nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(itol.size()),
+                                     &detail::HandArmProblem<H, A>::nlopt_inequalities, &p, itol.data());
+    nlopt_set_xtol_rel(opt.get(), options.xtol_rel);
+    nlopt_set_ftol_abs(opt.get(), options.ftol_abs);
+    nlopt_set_maxeval(opt.get(), options.max_evaluations);
+    nlopt_set_maxtime(opt.get(), std::max(1e-4, left));
+    double f = 0.0;
+    const nlopt_result status = nlopt_optimize(opt.get(), x.data(), &f);
 
-  // Judge the end point independently of the solver.
-  HandArmIkResult<H, A> r;
-  r.evaluations = p.evaluations;
-  r.arm_joints = Eigen::Map<const Eigen::Matrix<double, A::kJoints, 1>>(x.data(), p.na).cwiseMax(alo).cwiseMin(ahi);
-  r.joints = Eigen::Map<const Eigen::Matrix<double, H::kActuatedJoints, 1>>(x.data() + p.na, p.nh).cwiseMax(hlo).cwiseMin(hhi);
-  r.kinematic_joints = hand.kinematic_joints(r.joints);
-  r.contact_of_finger = contact_of_finger;
-  r.palm = arm.end_effector(r.arm_joints) * palm_in_ee;
-  const auto tips = hand.fingertips(r.joints);
-  double worst = 0.0, worst_push = -1.0;
-  r.cost = 0.0;
-  for (std::size_t f = 0; f < 3; ++f) {
-    r.pad_positions[f] = r.palm * tips[f].position;
-    r.position_error[f] = (r.pad_positions[f] - p.target[f]).norm();
-    const double c = std::clamp((r.palm.linear() * tips[f].push).dot(p.normal[f]), -1.0, 1.0);
-    r.force_normal_angle[f] = std::acos(c);
-    r.cost += 1.0 + c;
-    worst = std::max(worst, r.position_error[f]);
-    worst_push = std::max(worst_push, c);
+    // Judge the end point independently of the solver.
+    HandArmIkResult<H, A> r;
+    r.evaluations = p.evaluations;
+    r.arm_joints = Eigen::Map<const Eigen::Matrix<double, A::kJoints, 1>>(x.data(), p.na).cwiseMax(alo).cwiseMin(ahi);
+    r.joints = Eigen::Map<const Eigen::Matrix<double, H::kActuatedJoints, 1>>(x.data() + p.na, p.nh)
+                   .cwiseMax(hlo)
+                   .cwiseMin(hhi);
+    r.kinematic_joints = hand.kinematic_joints(r.joints);
+    r.contact_of_finger = contact_of_finger;
+    r.palm = arm.end_effector(r.arm_joints) * palm_in_ee;
+    const auto tips = hand.fingertips(r.joints);
+    double worst = 0.0, worst_push = -1.0;
+    r.cost = 0.0;
+    for (std::size_t f = 0; f < 3; ++f) {
+      r.pad_positions[f] = r.palm * tips[f].position;
+      r.position_error[f] = (r.pad_positions[f] - p.target[f]).norm();
+      const double c = std::clamp((r.palm.linear() * tips[f].push).dot(p.normal[f]), -1.0, 1.0);
+      r.force_normal_angle[f] = std::acos(c);
+      r.cost += 1.0 + c;
+      worst = std::max(worst, r.position_error[f]);
+      worst_push = std::max(worst_push, c);
+    }
+    const double palm_level = p.object.level(r.palm * p.palm_centre);
+    const bool constraints_ok = p.a.rows() == 0 || (p.a * r.arm_joints - p.b).maxCoeff() <= 1e-6;
+    if (worst > options.position_tolerance * 1.001)
+      r.reason = "hand and arm together: a fingertip cannot reach its contact (" + std::to_string(worst * 1e3) + " mm)";
+    else if (palm_level < 1.0 - 1e-3)
+      r.reason = "hand and arm together: the palm cannot stay outside the object";
+    else if (worst_push >= 0.0)
+      r.reason = "hand and arm together: a fingertip cannot push against its contact's normal";
+    else if (!constraints_ok)
+      r.reason = "hand and arm together: the arm's joint constraints are violated";
+    if (!r.reason.empty())
+      r.reason += " [NLopt " + std::to_string(static_cast<int>(status)) + ", " + std::to_string(p.evaluations) +
+                  " evaluations]";
+    return r;
+  };
+  // Phase 1 by SLSQP with the inequalities first; when it fails, by L-BFGS within the joint
+  // limits only (SLSQP often stops at its first evaluation there: the arm's closest approach
+  // sits against its limits), phase 2 enforcing the inequalities.
+  auto r = attempt(NLOPT_LD_SLSQP, time_budget);
+  const double left = time_budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!r.success() && left > 1e-4) {
+    auto again = attempt(NLOPT_LD_LBFGS, left);
+    if (again.success()) r = std::move(again);
   }
-  const double palm_level = p.object.level(r.palm * p.palm_centre);
-  const bool constraints_ok = p.a.rows() == 0 || (p.a * r.arm_joints - p.b).maxCoeff() <= 1e-6;
-  if (worst > options.position_tolerance * 1.001) r.reason = "hand and arm together: a fingertip cannot reach its contact (" + std::to_string(worst * 1e3) + " mm)";
-  else if (palm_level < 1.0 - 1e-3) r.reason = "hand and arm together: the palm cannot stay outside the object";
-  else if (worst_push >= 0.0) r.reason = "hand and arm together: a fingertip cannot push against its contact's normal";
-  else if (!constraints_ok) r.reason = "hand and arm together: the arm's joint constraints are violated";
-  if (!r.reason.empty()) r.reason += " [NLopt " + std::to_string(static_cast<int>(status)) + ", " + std::to_string(p.evaluations) + " evaluations]";
   return r;
 }
 
