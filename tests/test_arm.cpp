@@ -27,6 +27,36 @@ typename ArmIk<A>::Joints random_feasible_joints(const A& arm, Rng& rng) {
     if (a.rows() == 0 || (a * q - b).maxCoeff() <= 0.0) return q;
   }
 }
+// Arm and hand joints drawn at random, and the contacts under the pads in that pose, each
+// (fingertip radius + standoff) along its normal, which faces the pad's pushing direction.
+struct DrawnGrasp {
+  IcubRightArm::Joints arm_joints;
+  Eigen::Isometry3d palm;
+  HandState<IcubRightHand::kActuatedJoints> tips;
+  Triplet contacts;
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+};
+DrawnGrasp draw_grasp(const IcubRightArm& arm, const IcubRightHand& hand, double standoff, Rng& rng) {
+  DrawnGrasp d;
+  d.arm_joints = random_feasible_joints(arm, rng);
+  IcubRightHand::Joints qh;
+  for (int k = 0; k < IcubRightHand::kActuatedJoints; ++k)
+    qh[k] = hand.lower_limits()[k] + (0.05 + 0.9 * rng.uniform()) * (hand.upper_limits()[k] - hand.lower_limits()[k]);
+  d.palm = arm.end_effector(d.arm_joints);
+  d.tips = hand.fingertips(qh);
+  for (std::size_t f = 0; f < 3; ++f) {
+    d.contacts[f].normal = -(d.palm.linear() * d.tips[f].push);
+    d.contacts[f].position = d.palm * d.tips[f].position - (hand.fingertip_radius() + standoff) * d.contacts[f].normal;
+    d.centroid += d.contacts[f].position / 3.0;
+  }
+  return d;
+}
+// A start away from the drawn pose: every arm joint 0.05 rad off, within the limits.
+IcubRightArm::Joints start_near(const IcubRightArm& arm, const IcubRightArm::Joints& q, Rng& rng) {
+  IcubRightArm::Joints start = q;
+  for (int k = 0; k < IcubRightArm::kJoints; ++k) start[k] += 0.05 * (rng.uniform() < 0.5 ? -1.0 : 1.0);
+  return start.cwiseMax(arm.lower_limits()).cwiseMin(arm.upper_limits());
+}
 }  // namespace
 
 TEST_CASE_TEMPLATE("arm Jacobian and arm IK gradient match central finite differences", A, TRIGRASP_TEST_ARMS) {
@@ -193,29 +223,14 @@ TEST_CASE("hand and arm IK together: poses made by forward kinematics reached, p
   Rng rng(31);
   int tried = 0, solved = 0;
   while (tried < 20) {
-    // Arm and hand joints drawn at random; the contacts under their pads, (radius + standoff)
-    // along the normals, which face the pads' pushing directions.
-    const IcubRightArm::Joints qa = random_feasible_joints(arm, rng);
-    IcubRightHand::Joints qh;
-    for (int k = 0; k < IcubRightHand::kActuatedJoints; ++k)
-      qh[k] = hand.lower_limits()[k] + (0.05 + 0.9 * rng.uniform()) * (hand.upper_limits()[k] - hand.lower_limits()[k]);
-    const Eigen::Isometry3d palm = arm.end_effector(qa);
-    const auto tips = hand.fingertips(qh);
-    Triplet contacts;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (std::size_t f = 0; f < 3; ++f) {
-      contacts[f].normal = -(palm.linear() * tips[f].push);
-      contacts[f].position = palm * tips[f].position - (hand.fingertip_radius() + o.pad_standoff) * contacts[f].normal;
-      centroid += contacts[f].position / 3.0;
-    }
-    const Ellipsoid object = Ellipsoid::sphere(centroid, 0.01);
-    if (detail::inflated(object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) <= 1.0)
+    const DrawnGrasp d = draw_grasp(arm, hand, o.pad_standoff, rng);
+    const Triplet& contacts = d.contacts;
+    const Ellipsoid object = Ellipsoid::sphere(d.centroid, 0.01);
+    if (detail::inflated(object, detail::palm_radius_of(hand)).level(d.palm * detail::palm_centre_of(hand)) <= 1.0)
       continue;
     ++tried;
-    // Started away from the pose: every arm joint 0.05 rad off, the hand at mid-range.
-    IcubRightArm::Joints start = qa;
-    for (int k = 0; k < IcubRightArm::kJoints; ++k) start[k] += 0.05 * (rng.uniform() < 0.5 ? -1.0 : 1.0);
-    start = start.cwiseMax(arm.lower_limits()).cwiseMin(arm.upper_limits());
+    // Started away from the pose, the hand at mid-range.
+    const IcubRightArm::Joints start = start_near(arm, d.arm_joints, rng);
     const IcubRightHand::Joints mid = (hand.lower_limits() + hand.upper_limits()) / 2;
     const auto r =
         solve_hand_arm(hand, arm, Eigen::Isometry3d::Identity(), contacts, {0, 1, 2}, object, start, mid, o, 0.5);
@@ -246,26 +261,16 @@ TEST_CASE("hand and arm IK together with phalanx clearance: the capsules kept ou
   int tried = 0, intruding_without = 0, solved_with = 0, intruding_with = 0;
   double worst_with = -1.0;
   while (tried < 20) {
-    const IcubRightArm::Joints qa = random_feasible_joints(arm, rng);
-    IcubRightHand::Joints qh;
-    for (int k = 0; k < IcubRightHand::kActuatedJoints; ++k)
-      qh[k] = hand.lower_limits()[k] + (0.05 + 0.9 * rng.uniform()) * (hand.upper_limits()[k] - hand.lower_limits()[k]);
-    const Eigen::Isometry3d palm = arm.end_effector(qa);
-    const auto tips = hand.fingertips(qh);
-    Triplet contacts;
-    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-    for (std::size_t f = 0; f < 3; ++f) {
-      contacts[f].normal = -(palm.linear() * tips[f].push);
-      contacts[f].position = palm * tips[f].position - hand.fingertip_radius() * contacts[f].normal;
-      centroid += contacts[f].position / 3.0;
-    }
+    const DrawnGrasp d = draw_grasp(arm, hand, 0.0, rng);
+    const Triplet& contacts = d.contacts;
+    const Eigen::Vector3d& centroid = d.centroid;
     double nearest_pad = std::numeric_limits<double>::infinity();
     for (std::size_t f = 0; f < 3; ++f)
-      nearest_pad = std::min(nearest_pad, (palm * tips[f].position - centroid).norm());
+      nearest_pad = std::min(nearest_pad, (d.palm * d.tips[f].position - centroid).norm());
     const double radius = 0.5 * (nearest_pad - hand.fingertip_radius());
     if (radius < 0.005) continue;
     const Ellipsoid object = Ellipsoid::sphere(centroid, radius);
-    if (detail::inflated(object, detail::palm_radius_of(hand)).level(palm * detail::palm_centre_of(hand)) <= 1.0)
+    if (detail::inflated(object, detail::palm_radius_of(hand)).level(d.palm * detail::palm_centre_of(hand)) <= 1.0)
       continue;
     ++tried;
     // Deepest clearance point of a solution, metres (> 0: into the sphere).
@@ -278,9 +283,7 @@ TEST_CASE("hand and arm IK together with phalanx clearance: the capsules kept ou
       }
       return worst;
     };
-    IcubRightArm::Joints start = qa;
-    for (int k = 0; k < IcubRightArm::kJoints; ++k) start[k] += 0.05 * (rng.uniform() < 0.5 ? -1.0 : 1.0);
-    start = start.cwiseMax(arm.lower_limits()).cwiseMin(arm.upper_limits());
+    const IcubRightArm::Joints start = start_near(arm, d.arm_joints, rng);
     const IcubRightHand::Joints mid = (hand.lower_limits() + hand.upper_limits()) / 2;
     const auto free =
         solve_hand_arm(hand, arm, Eigen::Isometry3d::Identity(), contacts, {0, 1, 2}, object, start, mid, o, 0.5);
