@@ -27,17 +27,6 @@
 // Link trigrasp::ik (NLopt).
 #pragma once
 
-#include <chrono>
-#include <cmath>
-#include <cstdint>
-#include <functional>
-#include <limits>
-#include <numeric>
-#include <optional>
-#include <span>
-#include <tuple>
-#include <unordered_map>
-
 #include "arm/arm_model.hpp"
 #include "arm/icub_arm.hpp"
 #include "cloud/kdtree.hpp"
@@ -55,6 +44,17 @@
 #include "search/contact_set.hpp"
 #include "search/dpso.hpp"
 #include "search/shapes.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <optional>
+#include <span>
+#include <tuple>
+#include <unordered_map>
 
 namespace trigrasp {
 
