@@ -13,7 +13,7 @@
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
 //     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int,
 //                   "hidden": bool (on the completed hidden back, mirroring cloud_index),
-//                   "on_edge": bool (the fallback's edge contact: Grasp::on_edge)}] x3,
+//                   "on_edge": bool (an edge contact: Grasp::on_edge)}] x3,
 //     "desired_shape": int, "near_top": bool (found by PlanOptions::near_top_search), "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "robust": bool (force closure with the normals up to
