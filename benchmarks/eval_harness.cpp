@@ -16,7 +16,8 @@
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
-//                                    [--mirror-outset M] [--pad-standoff S] [--no-defer] [--thorough]
+//                                    [--mirror-outset M] [--mirror-from-seen] [--pad-standoff S] [--no-defer]
+//                                    [--thorough]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -49,7 +50,9 @@
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
 // and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.0005 m: a
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
-// PlanOptions::mirror_outset (0.002 m: mirrored contacts moved out along their normals).
+// PlanOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
+// --mirror-from-seen: PlanOptions::mirror_from_plane off (mirrors of the seen points themselves
+// rather than of their neighbourhoods' fitted planes).
 // --no-defer: PlanOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
 // the object run at once rather than only when no clear grasp is found). --pad-standoff:
 // HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --thorough:
@@ -110,6 +113,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--pad-standoff") && i + 1 < argc)
       options.plan.hand_ik.pad_standoff = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--mirror-from-seen"))
+      options.plan.mirror_from_plane = false;
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-defer")) options.plan.defer_intruding_reach = false;
     else if (!std::strcmp(argv[i], "--thorough")) options.plan = trigrasp::thorough_options(options.plan);

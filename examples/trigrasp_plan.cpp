@@ -63,9 +63,11 @@ void print_help() {
       "                      as the planner completed it (the reason gives the shallowest)\n"
       "  --hidden-contacts   when the seen side gives no clear grasp, search the hidden back too (the\n"
       "                      view completed by symmetry); a grasp may then touch points not in the cloud\n"
-      "  --mirror-outset M   metres (default 0.002): the hidden back's contacts (--hidden-contacts,\n"
+      "  --mirror-outset M   metres (default 0.0025): the hidden back's contacts (--hidden-contacts,\n"
       "                      --clearance) are moved this far out along their normals, since the\n"
       "                      completed back is uncertain by a few millimetres\n"
+      "  --mirror-from-seen  mirror the seen points themselves rather than their neighbourhoods'\n"
+      "                      fitted planes (which average the sensor's depth noise away; the default)\n"
       "  --near-top          when no grasp found so far is clear, search once more favouring contacts\n"
       "                      within 0.015 m of the view's top (along --up), where a hand from above\n"
       "                      keeps clear of the unseen side\n"
@@ -142,6 +144,8 @@ int main(int argc, char** argv) {
       options.hidden_contacts = true;
     } else if (a == "--mirror-outset") {
       options.mirror_outset = number(i, argc, argv, "--mirror-outset");
+    } else if (a == "--mirror-from-seen") {
+      options.mirror_from_plane = false;
     } else if (a == "--near-top") {
       options.near_top_search = true;
     } else if (a == "--thorough") {

@@ -13,6 +13,7 @@
 #include <doctest/doctest.h>
 
 #include <numbers>
+#include <numeric>
 
 using namespace trigrasp;
 
@@ -333,6 +334,69 @@ TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on 
     // The can's rims are sharp and its normals there blurred: a little more than the sphere.
     CHECK(median[1] < (is_can ? 0.0025 : 0.0015));
     if (is_can) CHECK(median[1] < 0.6 * median[0]);
+  }
+}
+
+// PlanOptions::mirror_from_plane on the same noisy views: a seen point's depth noise goes into
+// its mirror whole, its neighbourhood's fitted plane (Normals::plane_offset) averages it away.
+TEST_CASE(
+    "complete_view: mirrors made from the contacts' fitted planes lie closer to a noisy can's and sphere's true "
+    "backs") {
+  const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  const double radius = 0.034, height = 0.102;
+  const sensor::Cylinder can{centre - Eigen::Vector3d(0, 0, height / 2), Eigen::Vector3d::UnitZ(), radius, height};
+  const double sphere_radius = 0.035;
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;
+  for (const bool is_can : {true, false}) {
+    const sensor::View view = is_can ? sensor::render({can}, camera, noise, 7)
+                                     : sensor::render({sensor::Sphere{centre, sphere_radius}}, camera, noise, 7);
+    const KdTree tree(view.points);
+    const auto sample = voxel_sample(view.points, 0.01);
+    NormalOptions no;
+    no.viewpoint = camera.position;
+    const Normals normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+    const ContactSet contacts = ContactSet::from_sample(view.points, sample, normals);
+    std::vector<double> offsets;  // of the contacts: from_sample keeps the valid normals, in order
+    for (std::size_t k = 0; k < normals.size(); ++k)
+      if (normals.valid(k)) offsets.push_back(normals.plane_offset[k]);
+    REQUIRE(offsets.size() == contacts.size());
+    REQUIRE(contacts.size() > 30);
+    const detail::CompletedView c =
+        detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
+                              std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ());
+    // Distance to the true side wall (the can's rims left out: their mirrors err by the rim's
+    // blurred normals, not by the noise) or sphere.
+    auto error = [&](const Eigen::Vector3d& m) {
+      const Eigen::Vector3d l = m - centre;
+      return is_can ? std::hypot(l.x(), l.y()) - radius : l.norm() - sphere_radius;
+    };
+    std::vector<double> raw, from_plane;
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      if (is_can && std::abs((contacts[k].position - centre).z()) > 0.5 * height - 0.01) continue;
+      raw.push_back(error(c.symmetry.mirror(contacts[k].position)));
+      from_plane.push_back(error(c.symmetry.mirror(detail::on_fitted_plane(contacts[k], offsets[k]).position)));
+      // Moved along the normal only: the mirrored normal is the seen one's.
+      CHECK((detail::on_fitted_plane(contacts[k], offsets[k]).normal - contacts[k].normal).norm() == 0.0);
+    }
+    auto mean = [](const std::vector<double>& e) {
+      return std::accumulate(e.begin(), e.end(), 0.0) / static_cast<double>(e.size());
+    };
+    auto spread = [&](const std::vector<double>& e) {
+      double sum = 0.0;
+      for (const double x : e) sum += (x - mean(e)) * (x - mean(e));
+      return std::sqrt(sum / static_cast<double>(e.size()));
+    };
+    MESSAGE(std::string(is_can ? "can" : "sphere")
+            << ", " << raw.size() << " mirrors off the true surface (mean, sd): from the seen points "
+            << mean(raw) * 1e3 << ", " << spread(raw) * 1e3 << " mm; from their fitted planes "
+            << mean(from_plane) * 1e3 << ", " << spread(from_plane) * 1e3 << " mm");
+    CHECK(spread(from_plane) < 0.7 * spread(raw));
+    // A convex surface's fitted plane lies a little inside it (rho^2 / (4 R) = 0.30 mm on this
+    // sphere: Normals::plane_offset), which mirror_outset's default makes up for.
+    CHECK(mean(raw) - mean(from_plane) > 0.0);
+    CHECK(mean(raw) - mean(from_plane) < 0.0006);
   }
 }
 

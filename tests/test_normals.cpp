@@ -294,6 +294,79 @@ TEST_CASE("bad input to the normals: a clear error or a flagged point, never NaN
   }
 }
 
+// The plane offset against brute force (the neighbourhood's mean, found by scanning every point)
+// and against the sphere's analytic value: the points within a ball of radius rho about a point
+// of a sphere of radius R form a cap whose heights below the tangent plane, for points spread
+// evenly over the area, are uniform in [0, rho^2 / (2 R)] (Archimedes), so their mean lies
+// rho^2 / (4 R) inside along the radius, which is the normal. On a noisy plane, the points moved
+// by it lie on the true plane to a fraction of the noise.
+TEST_CASE(
+    "plane_offset: brute force, rho^2 / (4 R) on an evenly sampled sphere, and a noisy plane's points moved onto it") {
+  const double radius = 0.04, rho = kIcubFingertipRadius;
+  const int n = 60000;
+  std::vector<Eigen::Vector3d> sphere;
+  const double golden = std::numbers::pi * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    const double z = 1.0 - 2.0 * (i + 0.5) / n, r = std::sqrt(1.0 - z * z);
+    sphere.push_back(kObject + radius * Eigen::Vector3d(r * std::cos(golden * i), r * std::sin(golden * i), z));
+  }
+  NormalOptions no;
+  no.viewpoint = kObject + Eigen::Vector3d(0.0, 0.0, 1.0);
+  const KdTree tree(sphere);
+  const Normals est = estimate_normals(tree, no);
+  const double analytic = -rho * rho / (4.0 * radius);
+  double worst_brute = 0.0, worst_analytic = 0.0;
+  int checked = 0;
+  for (int i = 0; i < n; i += 97) {
+    const Eigen::Vector3d& p = sphere[static_cast<std::size_t>(i)];
+    if ((p - kObject).normalized().z() < 0.5) continue;  // the side facing the viewpoint
+    REQUIRE(est.valid(static_cast<std::size_t>(i)));
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    int count = 0;
+    for (const auto& q : sphere) {
+      if ((q - p).norm() <= rho) {
+        mean += q;
+        ++count;
+      }
+    }
+    mean /= count;
+    const double offset = est.plane_offset[static_cast<std::size_t>(i)];
+    worst_brute = std::max(worst_brute, std::abs(offset - (mean - p).dot(est.normal[static_cast<std::size_t>(i)])));
+    worst_analytic = std::max(worst_analytic, std::abs(offset / analytic - 1.0));
+    ++checked;
+  }
+  MESSAGE("sphere: " << checked << " points, plane offset within " << worst_brute << " m of brute force and "
+                     << 100 * worst_analytic << "% of -rho^2 / (4 R) = " << analytic * 1e3 << " mm");
+  CHECK(checked > 50);
+  CHECK(worst_brute < 1e-12);
+  CHECK(worst_analytic < 0.03);
+
+  const double sigma = 0.002;
+  const sensor::View view = plane_view(sigma);
+  const Normals noisy = estimate_normals(view.points, [] {
+    NormalOptions o;
+    o.viewpoint = camera().position;
+    return o;
+  }());
+  const Eigen::Matrix3d rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitY()).toRotationMatrix();  // plane_view's
+  double raw = 0.0, moved = 0.0;
+  int interior = 0;
+  for (std::size_t i = 0; i < view.points.size(); ++i) {
+    const Eigen::Vector3d local = rotation.transpose() * (view.points[i] - kObject);
+    if (!noisy.valid(i) || std::abs(local.x()) > 0.04 || std::abs(local.y()) > 0.04) continue;  // whole neighbourhoods
+    raw += local.z() * local.z();
+    const Eigen::Vector3d on_plane = view.points[i] + noisy.plane_offset[i] * noisy.normal[i];
+    moved += std::pow((rotation.transpose() * (on_plane - kObject)).z(), 2);
+    ++interior;
+  }
+  raw = std::sqrt(raw / interior);
+  moved = std::sqrt(moved / interior);
+  MESSAGE("plane, " << sigma * 1e3 << " mm depth noise: " << interior << " points " << raw * 1e3
+                    << " mm rms off the true plane, " << moved * 1e3 << " mm moved onto their fitted planes");
+  CHECK(interior > 1000);
+  CHECK(moved < 0.35 * raw);
+}
+
 // pad_fits against its analytic threshold on a plane: a pad of radius r on a normal tilted by
 // theta has its centre r |cos(theta)| from the plane, so it fits while |cos(theta)| >= 1 - tol / r;
 // and against a brute-force nearest distance, for random normals.

@@ -8,6 +8,10 @@
 // The normal is the eigenvector of the smallest eigenvalue of the neighbourhood's 3x3
 // covariance, flipped so that it points toward the viewpoint (for a single view, the camera:
 // outward from the object). Curvature is the surface variation l0 / (l0 + l1 + l2), in [0, 1/3].
+// The plane offset is the neighbourhood mean's height above p along the normal: p moved by it
+// along the normal lies on the plane fitted through the mean, which averages a single point's
+// depth noise away (on a smooth convex surface it lies a little inside: rho^2 / (4 R) on a sphere
+// of radius R sampled evenly, rho the radius).
 // A point gets no normal (status != Valid, normal = 0, curvature = 0, never NaN) when its
 // coordinates are not finite, it has fewer than `min_neighbours` neighbours, or its
 // neighbourhood is degenerate (all coincident, or collinear).
@@ -79,6 +83,9 @@ inline const char* to_string(NormalStatus s) {
 struct Normals {
   std::vector<Eigen::Vector3d> normal;  ///< unit, facing the viewpoint; zero when not valid
   std::vector<double> curvature;        ///< surface variation in [0, 1/3]; 0 when not valid
+  /// metres along the normal from the point to its neighbourhood's fitted plane (through the
+  /// neighbourhood's mean; negative: the point stands out of it); 0 when not valid
+  std::vector<double> plane_offset;
   std::vector<std::uint32_t> neighbours;  ///< points within radius, the point included
   std::vector<NormalStatus> status;
 
@@ -105,6 +112,7 @@ struct NeighbourhoodMoments {
 struct NormalAtPoint {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
   double curvature = 0.0;
+  double plane_offset = 0.0;
   std::uint32_t neighbours = 0;
   NormalStatus status = NormalStatus::NonFinitePoint;
   bool flipped = false;
@@ -156,6 +164,7 @@ NormalAtPoint normal_at(const KdTree<Cloud>& tree, const Eigen::Vector3d& p, con
   }
   out.normal = n;
   out.curvature = lambda[0] / trace;
+  out.plane_offset = (m.sum * inv).dot(n);
   out.status = NormalStatus::Valid;
   return out;
 }
@@ -184,6 +193,7 @@ Normals estimate_normals_impl(const KdTree<Cloud>& tree, std::size_t count, Poin
   Normals r;
   r.normal.assign(count, Eigen::Vector3d::Zero());
   r.curvature.assign(count, 0.0);
+  r.plane_offset.assign(count, 0.0);
   r.neighbours.assign(count, 0);
   r.status.assign(count, NormalStatus::NonFinitePoint);
   std::vector<std::uint8_t> flipped(count, 0);
@@ -192,6 +202,7 @@ Normals estimate_normals_impl(const KdTree<Cloud>& tree, std::size_t count, Poin
       const NormalAtPoint n = normal_at(tree, point_of_entry(k), o);
       r.normal[k] = n.normal;
       r.curvature[k] = n.curvature;
+      r.plane_offset[k] = n.plane_offset;
       r.neighbours[k] = n.neighbours;
       r.status[k] = n.status;
       flipped[k] = n.flipped ? 1 : 0;

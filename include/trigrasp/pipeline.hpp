@@ -239,8 +239,20 @@ struct PlanOptions {
   /// a little short of the true back still touches it, one aimed beyond it goes into the object
   /// (the judge allows a pad 5 mm off the surface, a capsule 2 mm into it). On the harness's best
   /// row (trigrasp_eval --clearance --reserve 4 --hidden --near-top --seeds 6): 236 of 288 with
-  /// 2 mm, 212 without (the soup can 28 and 13 of 48, the gelatin box 33 and 20).
-  double mirror_outset = 0.002;
+  /// 2 mm, 212 without (the soup can 28 and 13 of 48, the gelatin box 33 and 20). With
+  /// mirror_from_plane, whose mirrors lie a little farther in, 2.5 mm (below).
+  double mirror_outset = 0.0025;
+  /// Each mirror is made from its seen contact moved along its normal onto the plane fitted to
+  /// its neighbourhood (Normals::plane_offset), not from the seen point itself. A seen point
+  /// carries the sensor's depth noise whole, and its mirror carries it onto the back, where
+  /// nothing seen corrects it: on the harness the pads beyond 5 mm of the mesh were on mirrors
+  /// of points 2 mm out of the true surface. The plane lies a little inside a convex surface
+  /// (rho^2 / (4 R) on a sphere), hence mirror_outset's extra 0.5 mm. The seen contacts stay
+  /// where they were seen (moved too, the harness lost 11 trials). On the harness's thorough
+  /// row with --seeds 6: 277 of 288 with a 2.5 mm outset, against 273 from the seen points with
+  /// 2 mm (271 with 2.5 mm); from the planes with 2 and 3 mm, 273 and 275; with --seeds 9, 417
+  /// of 432 against 408.
+  bool mirror_from_plane = true;
   /// With phalanx clearance: a hand solution that goes into the object (deeper than
   /// max_intrusion) and that the arm does not reach at once is not sent through the hand-arm
   /// rounds and the joint solve until the whole plan (reserve, hidden back, near top) has found
@@ -519,6 +531,12 @@ class ViewDepth {
   double angle_ = 0.0;
   std::unordered_map<std::int64_t, double> nearest_;
 };
+
+/// The contact moved `plane_offset` metres along its normal (Normals::plane_offset: onto the plane
+/// fitted to its neighbourhood), where PlanOptions::mirror_from_plane mirrors it from.
+inline Contact on_fitted_plane(const Contact& c, double plane_offset) {
+  return {c.position + plane_offset * c.normal, c.normal};
+}
 
 /// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
 /// (the clearance's SurfaceModel, PlanOptions::hidden_contacts), the ellipsoid of the view and
@@ -917,10 +935,14 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   in_root.reserve(in_cloud_frame.size());
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   std::vector<char> on_edge;            // of contacts: curvature above max_contact_curvature
-  std::vector<double> valid_curvature;  // of in_cloud_frame's contacts, in its order
+  std::vector<double> valid_curvature, valid_plane_offset;  // of in_cloud_frame's contacts, in its order
+  std::vector<double> plane_offset;                         // of contacts (Normals::plane_offset)
   valid_curvature.reserve(in_cloud_frame.size());
-  for (std::size_t k = 0; k < sample.size(); ++k)
-    if (normals.valid(k)) valid_curvature.push_back(normals.curvature[k]);
+  for (std::size_t k = 0; k < sample.size(); ++k) {
+    if (!normals.valid(k)) continue;
+    valid_curvature.push_back(normals.curvature[k]);
+    valid_plane_offset.push_back(normals.plane_offset[k]);
+  }
   for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
     const Contact& c = in_cloud_frame[k];
     if (options.pad_fit_tolerance >= 0.0 && !pad_fits(tree, c.position, c.normal, pad_radius, options.pad_fit_tolerance)) {
@@ -930,6 +952,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
     index.push_back(in_cloud_frame.cloud_index(k));
     on_edge.push_back(valid_curvature[k] > options.max_contact_curvature);
+    plane_offset.push_back(valid_plane_offset[k]);
     result.edge_points += on_edge.back();
   }
   const ContactSet contacts(std::move(in_root), std::move(index));
@@ -977,8 +1000,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   std::size_t possible_mirrors = 0;
   if (make_mirrors) {
     mirrors.reserve(contacts.size());
-    for (const Contact& c : contacts.contacts()) {
-      mirrors.push_back(completed.symmetry.mirror(c, options.mirror_outset));
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      const Contact source =
+          options.mirror_from_plane ? detail::on_fitted_plane(contacts[k], plane_offset[k]) : contacts[k];
+      mirrors.push_back(completed.symmetry.mirror(source, options.mirror_outset));
       const bool possible = !options.check_mirrors || completed.depth.could_be_hidden(mirrors.back().position, options.voxel_leaf);
       mirror_possible.push_back(possible);
       possible_mirrors += possible;
