@@ -170,13 +170,24 @@ TEST_CASE("the judge measures a capsule's penetration in closed form and flags p
 
 namespace {
 // The view's contacts with their normals, as the planner makes them (1 cm voxels, fingertip radius).
-std::vector<Contact> view_contacts(const sensor::View& view, const sensor::Camera& camera) {
+// A view's contacts (1 cm voxels, normals facing the camera) and their Normals::plane_offset.
+struct ViewContacts {
+  std::vector<Contact> contacts;
+  std::vector<double> plane_offset;
+};
+ViewContacts view_contacts_and_offsets(const sensor::View& view, const sensor::Camera& camera) {
   const KdTree tree(view.points);
   const auto sample = voxel_sample(view.points, 0.01);
   NormalOptions no;
   no.viewpoint = camera.position;
   const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
-  return ContactSet::from_sample(view.points, sample, normals).contacts();
+  ViewContacts out{ContactSet::from_sample(view.points, sample, normals).contacts(), {}};
+  for (std::size_t k = 0; k < normals.size(); ++k)  // from_sample keeps the valid normals, in order
+    if (normals.valid(k)) out.plane_offset.push_back(normals.plane_offset[k]);
+  return out;
+}
+std::vector<Contact> view_contacts(const sensor::View& view, const sensor::Camera& camera) {
+  return view_contacts_and_offsets(view, camera).contacts;
 }
 }  // namespace
 
@@ -352,20 +363,11 @@ TEST_CASE(
   for (const bool is_can : {true, false}) {
     const sensor::View view = is_can ? sensor::render({can}, camera, noise, 7)
                                      : sensor::render({sensor::Sphere{centre, sphere_radius}}, camera, noise, 7);
-    const KdTree tree(view.points);
-    const auto sample = voxel_sample(view.points, 0.01);
-    NormalOptions no;
-    no.viewpoint = camera.position;
-    const Normals normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
-    const ContactSet contacts = ContactSet::from_sample(view.points, sample, normals);
-    std::vector<double> offsets;  // of the contacts: from_sample keeps the valid normals, in order
-    for (std::size_t k = 0; k < normals.size(); ++k)
-      if (normals.valid(k)) offsets.push_back(normals.plane_offset[k]);
+    const auto [contacts, offsets] = view_contacts_and_offsets(view, camera);
     REQUIRE(offsets.size() == contacts.size());
     REQUIRE(contacts.size() > 30);
-    const detail::CompletedView c =
-        detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
-                              std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ());
+    const detail::CompletedView c = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
+                                                          contacts, Eigen::Vector3d::UnitZ());
     // Distance to the true side wall (the can's rims left out: their mirrors err by the rim's
     // blurred normals, not by the noise) or sphere.
     auto error = [&](const Eigen::Vector3d& m) {

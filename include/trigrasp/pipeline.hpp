@@ -935,14 +935,11 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   in_root.reserve(in_cloud_frame.size());
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   std::vector<char> on_edge;            // of contacts: curvature above max_contact_curvature
-  std::vector<double> valid_curvature, valid_plane_offset;  // of in_cloud_frame's contacts, in its order
-  std::vector<double> plane_offset;                         // of contacts (Normals::plane_offset)
-  valid_curvature.reserve(in_cloud_frame.size());
-  for (std::size_t k = 0; k < sample.size(); ++k) {
-    if (!normals.valid(k)) continue;
-    valid_curvature.push_back(normals.curvature[k]);
-    valid_plane_offset.push_back(normals.plane_offset[k]);
-  }
+  std::vector<double> plane_offset;     // of contacts (Normals::plane_offset)
+  std::vector<std::size_t> valid;       // of in_cloud_frame's contacts, in its order: their entry in `normals`
+  valid.reserve(in_cloud_frame.size());
+  for (std::size_t k = 0; k < sample.size(); ++k)
+    if (normals.valid(k)) valid.push_back(k);
   for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
     const Contact& c = in_cloud_frame[k];
     if (options.pad_fit_tolerance >= 0.0 && !pad_fits(tree, c.position, c.normal, pad_radius, options.pad_fit_tolerance)) {
@@ -951,8 +948,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     }
     in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
     index.push_back(in_cloud_frame.cloud_index(k));
-    on_edge.push_back(valid_curvature[k] > options.max_contact_curvature);
-    plane_offset.push_back(valid_plane_offset[k]);
+    on_edge.push_back(normals.curvature[valid[k]] > options.max_contact_curvature);
+    plane_offset.push_back(normals.plane_offset[valid[k]]);
     result.edge_points += on_edge.back();
   }
   const ContactSet contacts(std::move(in_root), std::move(index));
