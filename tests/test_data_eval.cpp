@@ -5,9 +5,11 @@
 
 #include <trigrasp/eval/harness.hpp>
 #include <trigrasp/io/obj.hpp>
+#include <trigrasp/io/read_cloud.hpp>
 #include <trigrasp/normals.hpp>
 #include <trigrasp/sampling.hpp>
 
+#include <filesystem>
 #include <numbers>
 
 #include <doctest/doctest.h>
@@ -117,4 +119,40 @@ TEST_CASE("complete_view on the YCB gelatin box: the mirrored contacts lie withi
   }
   MESSAGE("gelatin box: mirrored contacts' median distance to the mesh, mean of 8 headings " << sum / 8 * 1e3 << " mm");
   CHECK(sum / 8 < 0.003);
+}
+
+TEST_CASE("the mug view shrunk tenfold: the reason names pad misfits, its largest cause, first") {
+  // A cloud in the wrong unit or an object smaller than a fingertip: the sampled points are
+  // refused because a pad resting on them would go into the cloud, not for want of neighbours.
+  const io::CloudFile view = io::read_pcd(trigrasp::test::data_file("views/mug_v0.pcd"));
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const auto& p : view.points) centre += p;
+  centre /= static_cast<float>(view.points.size());
+  std::vector<Eigen::Vector3f> small;
+  for (const auto& p : view.points) small.push_back(centre + 0.1f * (p - centre));
+  PlanOptions o;
+  REQUIRE(view.viewpoint);
+  o.viewpoint = view.viewpoint->position;
+  const PlanResult r = plan(small, o);
+  CAPTURE(r.reason);
+  REQUIRE_FALSE(r.found());
+  REQUIRE(r.failed_stage == PlanStage::Normals);
+  CHECK(r.pad_misfits > 0);
+  CHECK(r.reason.find("fingertip pad") != std::string::npos);
+  CHECK(r.reason.find("(0 with fewer") == std::string::npos);
+}
+
+TEST_CASE("every shared cloud and view reads under the strict size checks, every point accounted for") {
+  namespace fs = std::filesystem;
+  int files = 0;
+  for (const char* folder : {"clouds", "views"}) {
+    for (const auto& entry : fs::directory_iterator(trigrasp::test::data_file(folder))) {
+      if (entry.path().extension() != ".pcd") continue;
+      CAPTURE(entry.path().string());
+      const io::CloudFile c = io::read_cloud(entry.path().string());
+      CHECK(c.points.size() + c.dropped_non_finite == c.declared_points());
+      ++files;
+    }
+  }
+  CHECK(files >= 48);
 }

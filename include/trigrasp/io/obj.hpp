@@ -9,6 +9,8 @@
 // std::runtime_error with the file name and line.
 #pragma once
 
+#include "cloud_file.hpp"
+
 #include <Eigen/Core>
 
 #include <charconv>
@@ -94,8 +96,7 @@ inline TriangleMesh parse_obj(std::istream& in, const std::string& where = "<str
 
 /// Reads an OBJ file.
 inline TriangleMesh read_obj(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("trigrasp::io::read_obj: cannot open '" + path + "'");
+  std::istringstream in(read_input_file("read_obj", path));
   return parse_obj(in, path);
 }
 

@@ -8,10 +8,14 @@
 // other fields are skipped. Points with a NaN/Inf coordinate are dropped and counted.
 // Every inconsistency between the header and the data (missing keys, sizes that do not match the
 // type, counts that do not match the data, truncated or over-long data, a failed decompression)
-// throws std::runtime_error naming the file and what is wrong; nothing reads out of bounds.
+// throws std::runtime_error naming the file and what is wrong; nothing reads out of bounds, and
+// every size is checked in 64-bit arithmetic against the data actually there before anything is
+// allocated for it. A coordinate that is finite as a double but not as a float (1e39) counts as
+// non-finite.
 #pragma once
 
 #include "cloud_file.hpp"
+#include "output_file.hpp"
 
 #include <lzf.h>
 
@@ -167,16 +171,17 @@ inline PcdHeader parse_pcd_header(std::string_view text, const std::string& wher
     if (!ok || f.count == 0 || f.count > 1u << 20)
       io_error("read_pcd", where, "field '" + f.name + "' has an impossible SIZE/TYPE/COUNT");
     f.offset = h.record_bytes;
-    h.record_bytes += f.size * f.count;
-    h.record_values += f.count;
+    h.record_bytes = checked_sum("read_pcd", where, h.record_bytes, f.size * f.count, "the point record's size");
+    h.record_values = checked_sum("read_pcd", where, h.record_values, f.count, "the point record's value count");
   }
   constexpr std::size_t kMaxPoints = std::size_t{1} << 34;
-  if (h.height == 0 || h.width > kMaxPoints || h.height > kMaxPoints || h.width * h.height > kMaxPoints)
+  if (h.height == 0 || h.width > kMaxPoints || h.height > kMaxPoints)
     io_error("read_pcd", where, "WIDTH x HEIGHT is not a sane point count");
-  if (!h.has_points) h.points = h.width * h.height;
-  if (h.points != h.width * h.height)
-    io_error("read_pcd", where, "POINTS (" + std::to_string(h.points) + ") is not WIDTH x HEIGHT (" +
-                                    std::to_string(h.width * h.height) + ")");
+  const std::size_t declared = checked_product("read_pcd", where, h.width, h.height, "WIDTH x HEIGHT");
+  if (declared > kMaxPoints) io_error("read_pcd", where, "WIDTH x HEIGHT (" + std::to_string(declared) + ") is not a sane point count");
+  if (!h.has_points) h.points = declared;
+  if (h.points != declared)
+    io_error("read_pcd", where, "POINTS (" + std::to_string(h.points) + ") is not WIDTH x HEIGHT (" + std::to_string(declared) + ")");
   for (const char* c : {"x", "y", "z"}) {
     if (h.find(c) < 0) io_error("read_pcd", where, std::string("no '") + c + "' field");
   }
@@ -224,10 +229,10 @@ void fill_cloud(const PcdHeader& h, CloudFile& out, Value value, Rgb rgb) {
   int frgb = h.find("rgb");
   if (frgb < 0) frgb = h.find("rgba");
   const int flabel = h.find("label");
-  out.points.reserve(h.points);
+  out.points.reserve(h.points);  // the callers checked that the data holds h.points records
   for (std::size_t i = 0; i < h.points; ++i) {
     const Eigen::Vector3d p(value(fx, i), value(fy, i), value(fz, i));
-    if (!p.allFinite()) {
+    if (!finite_as_float(p)) {
       ++out.dropped_non_finite;
       continue;
     }
@@ -260,7 +265,9 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
     std::vector<double> values;
     // No more than the data can hold (a number takes two bytes at least, with its separator):
     // a header may promise far more points than the file has.
-    values.reserve(std::min(h.points * h.record_values, data.size() / 2 + 1));
+    std::size_t promised = 0;
+    if (__builtin_mul_overflow(h.points, h.record_values, &promised)) promised = std::numeric_limits<std::size_t>::max();
+    values.reserve(std::min(promised, data.size() / 2 + 1));
     std::size_t pos = 0, line_no = 0;
     while (pos < data.size()) {
       std::size_t end = data.find('\n', pos);
@@ -290,11 +297,26 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
     return out;
   }
 
-  const std::size_t payload = h.points * h.record_bytes;
+  const std::size_t payload = detail::checked_product("read_pcd", where, h.points, h.record_bytes, "POINTS x the point record's size");
   const auto* raw = reinterpret_cast<const unsigned char*>(data.data());
   if (h.encoding == PcdEncoding::Binary) {
-    if (data.size() < payload)
-      detail::io_error("read_pcd", where, "truncated: " + std::to_string(data.size()) + " data bytes, the header needs " + std::to_string(payload));
+    // Numbers written as text where bytes were promised (DATA binary over an ASCII body) are
+    // refused even when their length happens to be the payload's: binary coordinates whose every
+    // byte is a digit, sign, point, 'e', space or newline do not occur in a real cloud.
+    const bool numeric_text = data.find('\n') != std::string_view::npos && data.find_first_of("0123456789") != std::string_view::npos &&
+                              data.find_first_not_of("0123456789.+-eE \t\r\n") == std::string_view::npos;
+    if (data.size() == payload && numeric_text)
+      detail::io_error("read_pcd", where, "the binary data is numbers written as text: should the header say DATA ascii?");
+    if (data.size() != payload) {
+      // Text where bytes were promised (DATA binary over an ASCII body) is named as such.
+      const bool text = std::all_of(data.begin(), data.end(), [](char c) {
+        return c == '\n' || c == '\r' || c == '\t' || (c >= ' ' && c <= '~');
+      });
+      detail::io_error("read_pcd", where,
+                       std::string(data.size() < payload ? "truncated: " : "over-long: ") + std::to_string(data.size()) +
+                           " data bytes, the header's POINTS x record size is " + std::to_string(payload) +
+                           (text ? " (the data is text: should the header say DATA ascii?)" : ""));
+    }
     auto at = [&](int f, std::size_t i) { return raw + i * h.record_bytes + h.fields[static_cast<std::size_t>(f)].offset; };
     auto value = [&](int f, std::size_t i) { const auto& fd = h.fields[static_cast<std::size_t>(f)]; return detail::binary_value(at(f, i), fd.type, fd.size); };
     auto rgb = [&](int f, std::size_t i) { return detail::packed_rgb(at(f, i), h.fields[static_cast<std::size_t>(f)]); };
@@ -311,8 +333,19 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
   if (uncompressed != payload)
     detail::io_error("read_pcd", where, "the uncompressed size (" + std::to_string(uncompressed) + " bytes) does not match POINTS x record (" +
                                             std::to_string(payload) + ")");
-  if (data.size() - 8 < compressed)
-    detail::io_error("read_pcd", where, "truncated: " + std::to_string(data.size() - 8) + " compressed bytes, the header says " + std::to_string(compressed));
+  // Zero bytes after the compressed block are padding (depth-camera clouds saved by PCL have
+  // thousands); anything else there is data the header does not account for.
+  const std::string_view after_block = data.size() - 8 > compressed ? data.substr(8 + std::size_t{compressed}) : std::string_view{};
+  const bool zero_padding = !after_block.empty() && after_block.find_first_not_of('\0') == std::string_view::npos;
+  if (data.size() - 8 != compressed && !zero_padding)
+    detail::io_error("read_pcd", where,
+                     std::string(data.size() - 8 < compressed ? "truncated: " : "over-long: ") + std::to_string(data.size() - 8) +
+                         " compressed bytes, the size word says " + std::to_string(compressed));
+  // LZF expands at most 88-fold (a 3-byte back-reference copies 264 bytes): a larger
+  // uncompressed size is a lie, refused before it is allocated.
+  if (uncompressed > 100 * static_cast<std::size_t>(compressed) + 1024)
+    detail::io_error("read_pcd", where, "the uncompressed size (" + std::to_string(uncompressed) + " bytes) is more than LZF can expand " +
+                                            std::to_string(compressed) + " compressed bytes to");
   std::vector<unsigned char> soa(payload);
   if (payload > 0) {
     const unsigned got = lzf_decompress(raw + 8, compressed, soa.data(), static_cast<unsigned>(payload));
@@ -334,13 +367,7 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
 }
 
 /// Reads a PCD file (see parse_pcd).
-inline CloudFile read_pcd(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) detail::io_error("read_pcd", path, "cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) detail::io_error("read_pcd", path, "empty file");
-  return parse_pcd(bytes, path);
-}
+inline CloudFile read_pcd(const std::string& path) { return parse_pcd(read_input_file("read_pcd", path), path); }
 
 /// Writes `cloud` as PCD 0.7 (x y z as F4, then normal_x/y/z, rgb (F4, packed), label (U4) when
 /// present), unorganised (WIDTH = points, HEIGHT = 1), with the viewpoint when set.
@@ -427,11 +454,7 @@ inline std::string format_pcd(const CloudFile& cloud, PcdEncoding encoding = Pcd
 }
 
 inline void write_pcd(const std::string& path, const CloudFile& cloud, PcdEncoding encoding = PcdEncoding::BinaryCompressed) {
-  const std::string bytes = format_pcd(cloud, encoding);
-  std::ofstream out(path, std::ios::binary);
-  if (!out) detail::io_error("write_pcd", path, "cannot open for writing");
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  if (!out) detail::io_error("write_pcd", path, "write failed");
+  write_file_atomically(path, format_pcd(cloud, encoding));
 }
 
 }  // namespace trigrasp::io

@@ -160,7 +160,7 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
   std::vector<double> values;
   auto keep_vertex = [&](std::size_t i) {
     const Eigen::Vector3d p(values[static_cast<std::size_t>(ix)], values[static_cast<std::size_t>(iy)], values[static_cast<std::size_t>(iz)]);
-    if (!p.allFinite()) {
+    if (!detail::finite_as_float(p)) {
       ++out.dropped_non_finite;
       return;
     }
@@ -267,13 +267,7 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
   return out;
 }
 
-inline CloudFile read_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) detail::io_error("read_ply", path, "cannot open");
-  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (bytes.empty()) detail::io_error("read_ply", path, "empty file");
-  return parse_ply(bytes, path);
-}
+inline CloudFile read_ply(const std::string& path) { return parse_ply(read_input_file("read_ply", path), path); }
 
 /// Writes the points (float x y z), normals (nx ny nz) and colours (uchar red green blue) as PLY.
 inline std::string format_ply(const CloudFile& cloud, PlyFormat format = PlyFormat::BinaryLittleEndian) {

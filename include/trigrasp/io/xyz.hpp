@@ -59,7 +59,7 @@ inline CloudFile parse_xyz(std::string_view text, const XyzOptions& options = {}
     if (v.size() != columns)
       detail::io_error("read_xyz", where, "line " + std::to_string(line_no) + " has " + std::to_string(v.size()) + " columns, the first data line " + std::to_string(columns));
     const Eigen::Vector3d point(v[0], v[1], v[2]);
-    if (point.allFinite()) {
+    if (detail::finite_as_float(point)) {
       out.points.push_back(point.cast<float>());
       out.source_index.push_back(rows);
       if (options.normals_in_columns_4_to_6) out.normals.emplace_back(float(v[3]), float(v[4]), float(v[5]));
@@ -73,9 +73,7 @@ inline CloudFile parse_xyz(std::string_view text, const XyzOptions& options = {}
 }
 
 inline CloudFile read_xyz(const std::string& path, const XyzOptions& options = {}) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) detail::io_error("read_xyz", path, "cannot open");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = read_input_file("read_xyz", path);
   if (text.find_first_not_of(" \t\r\n") == std::string::npos) detail::io_error("read_xyz", path, "empty file");
   return parse_xyz(text, options, path);
 }
