@@ -4,7 +4,10 @@
 // cores. Reports, per cloud, the median time of each stage (as plan() reports it), the median and
 // worst elapsed time, how often a grasp was found and
 // the worst overrun of the budget; and the same plan with the front end's thinning off (the
-// baseline: every point sampled, indexed and searched for neighbours).
+// baseline: every point sampled, indexed and searched for neighbours). Then the settings that
+// once broke the budget in the front end (a 0.5 mm leaf, a 0.1 m or 0.3 m normal radius, the
+// thorough preset), each with the default budget, on the 1M-point cloud: the plan must return
+// within its budget plus a small slack, saying deadline_hit when the budget cut it short.
 //
 //   ./build/benchmarks/trigrasp_bench_budget [--runs n] [--load n] [--budget seconds]
 #include "statistics.hpp"
@@ -109,6 +112,38 @@ int main(int argc, char** argv) {
                   r->elapsed.size());
     }
     std::printf("| %s | | ratio of medians (every point / thinned) | | | | | | | %.1fx | | | |\n", d.name, median(all.elapsed) / median(thin.elapsed));
+  }
+
+  std::printf("\n1M points, settings that stress the front end (%d busy threads)\n\n", load);
+  std::printf("| settings | budget s | median ms | worst ms | worst overrun ms | deadline hit | found |\n|---|---|---|---|---|---|---|\n");
+  const sensor::View dense = dense_view(Dense{"1M", 1600, 1200, 12.0});
+  struct Stress {
+    const char* label;
+    double leaf, radius, budget;
+    bool thorough;
+  };
+  for (const Stress& st : {Stress{"--leaf 0.0005", 0.0005, 0.0, 1.0, false}, Stress{"--radius 0.1", 0.0, 0.1, 1.0, false},
+                           Stress{"--radius 0.3 --budget 0.1", 0.0, 0.3, 0.1, false},
+                           Stress{"--thorough --leaf 0.001", 0.001, 0.0, 3.0, true}}) {
+    PlanOptions o;
+    if (st.thorough) o = thorough_options(o);
+    o.viewpoint = sensor::icub_eyes_looking_at(kObject).position;
+    o.time_budget = st.budget;
+    if (st.leaf > 0.0) o.voxel_leaf = st.leaf;
+    if (st.radius > 0.0) o.normal_radius = st.radius;
+    std::vector<double> elapsed;
+    int hit = 0, found = 0;
+    const int stress_runs = std::max(1, runs / 4);
+    for (int i = 0; i < stress_runs; ++i) {
+      o.seed = static_cast<std::uint64_t>(i + 1);
+      const auto t0 = std::chrono::steady_clock::now();
+      const PlanResult result = plan(dense.points, o);
+      elapsed.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+      hit += result.deadline_hit ? 1 : 0;
+      found += result.found() ? 1 : 0;
+    }
+    std::printf("| %s | %.1f | %.0f | %.0f | %.1f | %d of %d | %d of %d |\n", st.label, st.budget, median(elapsed) * 1e3,
+                maximum(elapsed) * 1e3, std::max(0.0, maximum(elapsed) - st.budget) * 1e3, hit, stress_runs, found, stress_runs);
   }
   stop = true;
   for (auto& t : spinners) t.join();

@@ -29,6 +29,7 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include <chrono>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -59,6 +60,9 @@ struct NormalOptions {
   CovarianceCentre centre = CovarianceCentre::Centroid;
   /// Worker threads; 0 means all hardware threads.
   unsigned threads = 0;
+  /// Stop by this instant (the planner's deadline): the points not reached by then are
+  /// NormalStatus::NotComputed. The default never stops.
+  std::chrono::steady_clock::time_point not_after = std::chrono::steady_clock::time_point::max();
 };
 
 enum class NormalStatus : std::uint8_t {
@@ -66,6 +70,7 @@ enum class NormalStatus : std::uint8_t {
   NonFinitePoint,    ///< the point has a NaN or infinite coordinate
   TooFewNeighbours,  ///< fewer than min_neighbours points within radius
   Degenerate,        ///< neighbours all coincident or collinear: no plane to fit
+  NotComputed,       ///< the deadline (NormalOptions::not_after) passed before this point
 };
 
 inline const char* to_string(NormalStatus s) {
@@ -74,6 +79,7 @@ inline const char* to_string(NormalStatus s) {
     case NormalStatus::NonFinitePoint: return "non-finite point";
     case NormalStatus::TooFewNeighbours: return "too few neighbours";
     case NormalStatus::Degenerate: return "degenerate neighbourhood";
+    case NormalStatus::NotComputed: return "not computed before the deadline";
   }
   return "unknown";
 }
@@ -93,6 +99,7 @@ struct Normals {
   std::size_t non_finite_count = 0;
   std::size_t too_few_neighbours_count = 0;
   std::size_t degenerate_count = 0;
+  std::size_t not_computed_count = 0;  ///< NormalOptions::not_after passed first
   /// Valid normals that had to be flipped to face the viewpoint.
   std::size_t flipped_count = 0;
 
@@ -197,8 +204,13 @@ Normals estimate_normals_impl(const KdTree<Cloud>& tree, std::size_t count, Poin
   r.neighbours.assign(count, 0);
   r.status.assign(count, NormalStatus::NonFinitePoint);
   std::vector<std::uint8_t> flipped(count, 0);
+  const bool timed = o.not_after != std::chrono::steady_clock::time_point::max();
   parallel_for_chunks(count, resolve_threads(o.threads), [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
+      if (timed && std::chrono::steady_clock::now() >= o.not_after) {
+        for (; k < end; ++k) r.status[k] = NormalStatus::NotComputed;
+        break;
+      }
       const NormalAtPoint n = normal_at(tree, point_of_entry(k), o);
       r.normal[k] = n.normal;
       r.curvature[k] = n.curvature;
@@ -214,6 +226,7 @@ Normals estimate_normals_impl(const KdTree<Cloud>& tree, std::size_t count, Poin
       case NormalStatus::NonFinitePoint: ++r.non_finite_count; break;
       case NormalStatus::TooFewNeighbours: ++r.too_few_neighbours_count; break;
       case NormalStatus::Degenerate: ++r.degenerate_count; break;
+      case NormalStatus::NotComputed: ++r.not_computed_count; break;
     }
   }
   return r;

@@ -320,7 +320,8 @@ struct PlanOptions {
       detail::throw_invalid(w, "mirror_outset", mirror_outset, "must be in [0, 0.05) metres");
     if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
     if (reserve_triplets_per_shape > 100) detail::throw_invalid(w, "reserve_triplets_per_shape", reserve_triplets_per_shape, "must be at most 100");
-    detail::require_positive(w, "time_budget", time_budget);
+    detail::require_duration(w, "time_budget", time_budget);
+    if (threads > detail::kMaxThreads) detail::throw_invalid(w, "threads", threads, "must be at most 256 (0: one per core)");
     if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
     detail::require_non_negative(w, "cost_tie", cost_tie);
     detail::require_non_negative(w, "keep_separation", keep_separation);
@@ -914,11 +915,26 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
                           "exceeds max_extent: trigrasp expects metres (is the cloud in millimetres?)");
   }
 
+  auto finish = [&](PlanStage stage, std::string reason) {
+    result.failed_stage = stage;
+    result.reason = std::move(reason);
+    result.seconds.total = since(t0);
+    return result;
+  };
+  // The front end's stages check the deadline too: a dense cloud, a fine leaf or a wide normal
+  // radius ends in "no grasp: the budget ran out" rather than overrunning the budget.
+  auto out_of_time = [&](const char* stage, const std::string& progress) {
+    result.deadline_hit = true;
+    return "the time budget (" + std::to_string(options.time_budget) + " s) ran out in the " + stage + " stage" + progress +
+           ": give a longer time_budget, a larger voxel_leaf or a smaller normal_radius";
+  };
+
   // 1. Sampling.
   auto t = Clock::now();
   const VoxelSample sample = voxel_sample(cloud, options.voxel_leaf);
   result.sampled_points = sample.size();
   result.seconds.sampling = since(t);
+  if (Clock::now() >= deadline) return finish(PlanStage::Sampling, out_of_time("sampling", ""));
 
   // 2. Normals at the sampled points, from the full cloud.
   t = Clock::now();
@@ -928,7 +944,13 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   no.viewpoint = options.viewpoint;
   no.min_neighbours = options.normal_min_neighbours;
   no.threads = options.threads;
+  no.not_after = deadline;
   const Normals normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+  if (normals.not_computed_count > 0) {
+    result.seconds.normals = since(t);
+    return finish(PlanStage::Normals, out_of_time("normals", " (" + std::to_string(sample.size() - normals.not_computed_count) + " of " +
+                                                                 std::to_string(sample.size()) + " sampled points done)"));
+  }
   const ContactSet in_cloud_frame = ContactSet::from_sample(cloud, sample, normals);
   std::vector<Contact> in_root;
   std::vector<PointIndex> index;
@@ -941,6 +963,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   for (std::size_t k = 0; k < sample.size(); ++k)
     if (normals.valid(k)) valid.push_back(k);
   for (std::size_t k = 0; k < in_cloud_frame.size(); ++k) {
+    if (k % 256 == 0 && Clock::now() >= deadline) {
+      result.seconds.normals = since(t);
+      return finish(PlanStage::Normals, out_of_time("normals", " (checking where the fingertip pads fit)"));
+    }
     const Contact& c = in_cloud_frame[k];
     if (options.pad_fit_tolerance >= 0.0 && !pad_fits(tree, c.position, c.normal, pad_radius, options.pad_fit_tolerance)) {
       ++result.pad_misfits;
@@ -956,25 +982,27 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   result.contacts = contacts.size();
   result.seconds.normals = since(t);
 
-  auto finish = [&](PlanStage stage, std::string reason) {
-    result.failed_stage = stage;
-    result.reason = std::move(reason);
-    result.seconds.total = since(t0);
-    return result;
-  };
   if (contacts.size() < 3) {
-    std::string why = "fewer than 3 sampled points with a valid normal (" + std::to_string(contacts.size()) + " of " +
-                      std::to_string(sample.size()) + "): ";
-    if (normals.degenerate_count > normals.too_few_neighbours_count) {
-      why += std::to_string(normals.degenerate_count) + " have neighbourhoods without a surface (coincident or collinear points)";
-    } else {
-      why += "the cloud is too sparse for a " + std::to_string(options.normal_radius * 1e3) + " mm normal radius (" +
-             std::to_string(normals.too_few_neighbours_count) + " with fewer than " + std::to_string(options.normal_min_neighbours) +
-             " neighbours)";
+    std::string why = "fewer than 3 contacts (" + std::to_string(contacts.size()) + " of " + std::to_string(sample.size()) +
+                      " sampled points): ";
+    // The causes, largest first, so that the reason names the one that matters.
+    std::vector<std::pair<std::size_t, std::string>> causes;
+    causes.emplace_back(normals.degenerate_count, std::to_string(normals.degenerate_count) +
+                                                      " have neighbourhoods without a surface (coincident or collinear points)");
+    causes.emplace_back(normals.too_few_neighbours_count,
+                        std::to_string(normals.too_few_neighbours_count) + " have fewer than " + std::to_string(options.normal_min_neighbours) +
+                            " neighbours within the " + std::to_string(options.normal_radius * 1e3) + " mm normal radius (the cloud is too sparse)");
+    causes.emplace_back(result.pad_misfits, std::to_string(result.pad_misfits) +
+                                                " have normals that would send a fingertip pad into the cloud (pad_fit_tolerance; "
+                                                "is the object smaller than a fingertip, or the cloud not in metres?)");
+    std::stable_sort(causes.begin(), causes.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+    bool first = true;
+    for (const auto& [count, text] : causes) {
+      if (count == 0) continue;
+      why += (first ? "" : "; ") + text;
+      first = false;
     }
-    if (result.pad_misfits > 0) {
-      why += "; " + std::to_string(result.pad_misfits) + " more have normals that would send a fingertip pad into the cloud (pad_fit_tolerance)";
-    }
+    if (first) why += "the cloud has too few points";
     return finish(PlanStage::Normals, why);
   }
 
@@ -1217,17 +1245,25 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   // Tasks whose hand went into the object and whose arm did not reach it at once: their
   // hand-arm rounds wait until no clear grasp is found (defer_intruding_reach).
   std::vector<char> deferred(all_tasks, 0);
+  // Tasks that the time budget cut short somewhere (PlanResult::deadline_hit).
+  std::vector<char> timed_out(all_tasks, 0);
   auto solve_one = [&](const auto& man, const auto& hand_ik, std::size_t m, const Candidate& cand, double left, std::size_t task, bool chase_reach) {
     using M = std::decay_t<decltype(man)>;
     const ContactSet& over = cand.with_edges ? *with_edges_set : searched;
     const Triplet triplet = over.triplet(cand.indices);
     const auto th = Clock::now();
     auto hand_solutions = hand_ik.solve_all(triplet, object, std::min(options.hand_ik.time_budget, left), std::nullopt, surface_ptr);
+    const bool first_solve_cut = hand_solutions.front().deadline_hit;
     // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
     // again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
     if (options.hand_ik.phalanx_clearance && !hand_solutions.front().success() && remaining() > 0.0)
       hand_solutions = hand_ik.without_phalanx_clearance().solve_all(triplet, object, std::min(options.hand_ik.time_budget, remaining()));
     hand_seconds[task] = since(th);
+    timed_out[task] = 0;
+    auto note_time = [&](bool cut) {
+      if (cut) timed_out[task] = 1;
+    };
+    note_time(first_solve_cut || hand_solutions.front().deadline_hit);
     Grasp g;
     for (std::size_t f = 0; f < 3; ++f) {
       g.contacts[f] = triplet[f];
@@ -1275,12 +1311,14 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
         const double arm_left = remaining();
         if (arm_left <= 0.0) {
           if (!have_arm) g.arm_reason = "the time budget ran out before the arm IK";
+          note_time(true);
           return false;
         }
         ArmIkOptions ao = options.arm_ik;
         ao.time_budget = std::min(ao.time_budget, arm_left);
         const ArmIk<std::decay_t<decltype(man.arm)>> arm_ik(man.arm, ao);
         const auto a = arm_ik.solve(h.palm * man.palm_in_end_effector.inverse());
+        note_time(a.deadline_hit);
         if (!have_arm || a.reachable) {
           take_hand(h);
           g.arm_joints = a.joints;
@@ -1318,6 +1356,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
         const double rehand = since(th2);
         hand_seconds[task] += rehand;
         arm_seconds[task] -= rehand;
+        note_time(again.front().deadline_hit);
         reached = offer_to_arm(again);
       }
       // None reachable: solve hand and arm together, from the arm's closest approach and that
@@ -1335,7 +1374,15 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
                                 surface_ptr);
         };
         auto j = joint_solve(options.hand_ik.phalanx_clearance);
-        if (!j.success() && options.hand_ik.phalanx_clearance && remaining() > 0.0) j = joint_solve(false);
+        note_time(j.deadline_hit);
+        if (!j.success() && options.hand_ik.phalanx_clearance) {
+          if (remaining() > 0.0) {
+            j = joint_solve(false);
+            note_time(j.deadline_hit);
+          } else {
+            note_time(true);
+          }
+        }
         const double joint_seconds = since(th2);
         hand_seconds[task] += joint_seconds;
         arm_seconds[task] -= joint_seconds;
@@ -1406,6 +1453,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     all_tasks = candidates.size() * kManipulators;
     solved.resize(all_tasks);
     deferred.resize(all_tasks, 0);
+    timed_out.resize(all_tasks, 0);
     hand_seconds.resize(all_tasks, 0.0);
     arm_seconds.resize(all_tasks, 0.0);
     run_tasks(tasks, all_tasks);
@@ -1442,7 +1490,10 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     result.seconds.arm_ik += arm_seconds[task];
     if (solved[task]) result.grasps.push_back(std::move(*solved[task]));
     else result.deadline_hit = true;
+    if (timed_out[task]) result.deadline_hit = true;
   }
+  // A step skipped for want of time (a fallback search, a round, a retry) cut the plan short too.
+  if (remaining() <= 0.0) result.deadline_hit = true;
 
   // 6. Ranking.
   detail::stable_sort_aligned(result.grasps.begin(), result.grasps.end(), [&](const Grasp& a, const Grasp& b) {

@@ -31,6 +31,16 @@ inline void require_non_negative(std::string_view where, std::string_view name, 
   if (!(std::isfinite(value) && value >= 0.0)) throw_invalid(where, name, value, "must be finite and >= 0");
 }
 
+/// The longest time budget any stage takes (seconds): longer ones would overflow the clock's
+/// arithmetic (nanoseconds in 64 bits) when added to the time now.
+inline constexpr double kMaxSeconds = 1e6;
+
+/// `value` must be a time budget: finite, > 0 and at most kMaxSeconds.
+inline void require_duration(std::string_view where, std::string_view name, double value) {
+  if (!(std::isfinite(value) && value > 0.0 && value <= kMaxSeconds))
+    throw_invalid(where, name, value, "must be a number of seconds in (0, 1e6]");
+}
+
 /// `value` must be finite.
 inline void require_finite(std::string_view where, std::string_view name, double value) {
   if (!std::isfinite(value)) throw_invalid(where, name, value, "must be finite");

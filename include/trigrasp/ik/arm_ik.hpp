@@ -23,7 +23,9 @@ struct ArmIkOptions {
   double rest_weight = 1e-6;            ///< m^2 per rad^2: pull toward rest()
   int starts = 3;                       ///< rest posture, then random postures, until reachable
   int max_evaluations = 300;
-  double time_budget = 0.05;            ///< seconds per pose
+  /// Seconds per pose: an outer bound only (starts and max_evaluations end a solve first); a
+  /// solve it cuts says so (ArmIkSolution::deadline_hit).
+  double time_budget = 1.0;
   bool joint_limit_factor = false;      ///< multiply the manipulability by the joint-limit factor
   std::uint64_t seed = 1;
 
@@ -35,7 +37,7 @@ struct ArmIkOptions {
     detail::require_non_negative(w, "rest_weight", rest_weight);
     if (starts < 1) detail::throw_invalid(w, "starts", starts, "must be at least 1");
     if (max_evaluations < 1) detail::throw_invalid(w, "max_evaluations", max_evaluations, "must be at least 1");
-    detail::require_positive(w, "time_budget", time_budget);
+    detail::require_duration(w, "time_budget", time_budget);
   }
 };
 
@@ -50,6 +52,7 @@ struct ArmIkSolution {
   int solver_status = 0;
   int evaluations = 0;
   double seconds = 0.0;
+  bool deadline_hit = false;  ///< the time budget skipped a start or cut one short
   std::string reason;  ///< empty when reachable
 };
 
@@ -153,8 +156,12 @@ class ArmIk {
     Rng rng(options_.seed);
     Solution best;
     double best_score = std::numeric_limits<double>::infinity();
+    bool out_of_time = false;
     for (int start = 0; start < options_.starts && !best.reachable; ++start) {
-      if (start > 0 && std::chrono::steady_clock::now() >= deadline) break;
+      if (start > 0 && std::chrono::steady_clock::now() >= deadline) {
+        out_of_time = true;
+        break;
+      }
       std::vector<double> x(static_cast<std::size_t>(n));
       for (int k = 0; k < n; ++k) {
         x[static_cast<std::size_t>(k)] = start == 0 ? std::clamp(problem.rest[k], lo[k], hi[k]) : lo[k] + rng.uniform() * (hi[k] - lo[k]);
@@ -174,6 +181,7 @@ class ArmIk {
       nlopt_set_maxtime(opt.get(), std::max(1e-4, std::chrono::duration<double>(deadline - std::chrono::steady_clock::now()).count()));
       double f = 0.0;
       const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
+      out_of_time = out_of_time || r == NLOPT_MAXTIME_REACHED;
       Solution s;
       s.joints = Eigen::Map<const Joints>(x.data(), n).cwiseMax(lo).cwiseMin(hi);
       s.reached = arm_.end_effector(s.joints);
@@ -189,6 +197,7 @@ class ArmIk {
       }
     }
     best.evaluations = problem.evaluations;
+    best.deadline_hit = out_of_time;
     if (best.reachable) {
       best.manipulability = manipulability(arm_.jacobian(best.joints));
       if (options_.joint_limit_factor) best.manipulability *= joint_limit_factor(best.joints, lo, hi);

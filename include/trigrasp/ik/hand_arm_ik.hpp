@@ -30,6 +30,7 @@ struct HandArmIkResult {
   std::array<double, 3> force_normal_angle{};
   double cost = std::numeric_limits<double>::infinity();
   int evaluations = 0;
+  bool deadline_hit = false;  ///< the time budget cut a phase short or skipped the second attempt
 
   bool success() const { return reason.empty(); }
 };
@@ -257,6 +258,7 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   // the equalities), phase 2 solves the whole problem by SLSQP.
   auto attempt = [&](nlopt_algorithm reach_algorithm, double budget) {
     x = x0;
+    bool reach_out_of_time = false;
     const auto ta = std::chrono::steady_clock::now();
     {
       detail::NloptHandle reach(reach_algorithm, static_cast<unsigned>(n));
@@ -271,7 +273,7 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
       nlopt_set_maxeval(reach.get(), options.max_evaluations);
       nlopt_set_maxtime(reach.get(), std::max(1e-4, 0.5 * budget));
       double f0 = 0.0;
-      nlopt_optimize(reach.get(), x.data(), &f0);
+      reach_out_of_time = nlopt_optimize(reach.get(), x.data(), &f0) == NLOPT_MAXTIME_REACHED;
     }
     const double left = budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - ta).count();
     detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(n));
@@ -292,6 +294,7 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
     // Judge the end point independently of the solver.
     HandArmIkResult<H, A> r;
     r.evaluations = p.evaluations;
+    r.deadline_hit = reach_out_of_time || status == NLOPT_MAXTIME_REACHED;
     r.arm_joints = Eigen::Map<const Eigen::Matrix<double, A::kJoints, 1>>(x.data(), p.na).cwiseMax(alo).cwiseMin(ahi);
     r.joints = Eigen::Map<const Eigen::Matrix<double, H::kActuatedJoints, 1>>(x.data() + p.na, p.nh)
                    .cwiseMax(hlo)
@@ -333,7 +336,11 @@ HandArmIkResult<H, A> solve_hand_arm(const H& hand, const A& arm, const Eigen::I
   const double left = time_budget - std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.success() && left > 1e-4) {
     auto again = attempt(NLOPT_LD_LBFGS, left);
+    again.deadline_hit = again.deadline_hit || r.deadline_hit;
     if (again.success()) r = std::move(again);
+    else r.deadline_hit = again.deadline_hit;
+  } else if (!r.success()) {
+    r.deadline_hit = true;  // no time left for the second attempt
   }
   return r;
 }

@@ -88,7 +88,10 @@ struct HandIkOptions {
   double position_tolerance = 1e-3;  ///< metres: pad centre to target
   int starts = 3;                    ///< passes over the assignments (>= 1): the first from sampled starts (see start_samples), later ones from random joints, only while nothing succeeded
   bool all_assignments = true;       ///< try the 6 assignments (false: contact i on finger i only)
-  double time_budget = 0.05;         ///< seconds for the whole triplet (> 0)
+  /// Seconds for the whole triplet (> 0): an outer bound only. The counted limits (starts,
+  /// max_evaluations, screening) end a solve long before it, so that the answer does not depend
+  /// on the machine's load; a solve it does cut says so (HandIkSolution::deadline_hit).
+  double time_budget = 1.0;
   int max_evaluations = 400;         ///< per start (SLSQP iterations evaluate once each)
   double xtol_rel = 1e-7;
   double ftol_abs = 1e-9;
@@ -122,7 +125,7 @@ struct HandIkOptions {
     const char* w = "HandIkOptions";
     detail::require_positive(w, "position_tolerance", position_tolerance);
     if (starts < 1) detail::throw_invalid(w, "starts", starts, "must be at least 1");
-    detail::require_positive(w, "time_budget", time_budget);
+    detail::require_duration(w, "time_budget", time_budget);
     if (max_evaluations < 1) detail::throw_invalid(w, "max_evaluations", max_evaluations, "must be at least 1");
     detail::require_positive(w, "xtol_rel", xtol_rel);
     detail::require_non_negative(w, "ftol_abs", ftol_abs);
@@ -167,6 +170,9 @@ struct HandIkSolution {
   int evaluations = 0;                       ///< objective evaluations over all starts
   int starts_run = 0;
   double seconds = 0.0;
+  /// The time budget ended the solve (a start skipped or cut short): the answer may then depend
+  /// on the machine's speed and load.
+  bool deadline_hit = false;
 
   bool success() const { return status == HandIkStatus::Success; }
 };
@@ -527,6 +533,7 @@ struct LocalSolveLimits {
 struct LocalSolveOutcome {
   int status = 0;
   bool hit_limit = false;
+  bool out_of_time = false;  ///< of which the time limit (LocalSolveLimits::seconds)
 };
 
 /// The default local solver: NLopt's SLSQP (gradient-based sequential quadratic programming),
@@ -559,7 +566,7 @@ struct SlsqpSolver {
     nlopt_set_maxtime(opt.get(), std::max(1e-4, limits.seconds));
     double f = 0.0;
     const nlopt_result r = nlopt_optimize(opt.get(), x.data(), &f);
-    return {static_cast<int>(r), r == NLOPT_MAXEVAL_REACHED || r == NLOPT_MAXTIME_REACHED};
+    return {static_cast<int>(r), r == NLOPT_MAXEVAL_REACHED || r == NLOPT_MAXTIME_REACHED, r == NLOPT_MAXTIME_REACHED};
   }
 };
 
@@ -633,7 +640,7 @@ class HandIk {
   std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
                                   const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt,
                                   const SurfaceModel* surface = nullptr) const {
-    detail::require_positive("HandIk::solve", "time_budget", time_budget);
+    detail::require_duration("HandIk::solve", "time_budget", time_budget);
     detail::check_contact_input(contacts);
     if (!object.centre.allFinite() || !object.inverse_shape.allFinite())
       detail::throw_invalid("HandIk::solve", "object", "non-finite", "the ellipsoid must be finite");
@@ -657,6 +664,7 @@ class HandIk {
     Solution best;
     std::vector<Solution> successes;
     int evaluations = 0, starts_run = 0, pruned = 0;
+    bool out_of_time = false;  // a start skipped or cut short by the time budget
     std::vector<std::array<int, 3>> admitted;
     for (const auto& assignment : assignments) {
       if (within_spans(contacts, assignment)) admitted.push_back(assignment);
@@ -723,6 +731,7 @@ class HandIk {
       limits.pads_as_equalities = options_.pads_as_equalities;
       const int before = st.problem.evaluations;
       const LocalSolveOutcome r = solver_(st.problem, st.x, st.xl, st.xu, limits);
+      out_of_time = out_of_time || r.out_of_time;
       evaluations += st.problem.evaluations - before;
       st.judged = judge(st.problem, st.x.data(), st.assignment);
       st.judged.solver_status = r.status;
@@ -739,7 +748,10 @@ class HandIk {
       for (const auto& assignment : admitted) {
         const std::vector<Joints> sampled = from_table ? table_starts(contacts, assignment, palm_clearance, per_assignment) : std::vector<Joints>{};
         for (int k = 0; k < per_assignment; ++k) {
-          if (std::chrono::steady_clock::now() >= deadline) break;
+          if (std::chrono::steady_clock::now() >= deadline) {
+            out_of_time = true;
+            break;
+          }
           starts.push_back(from_table ? prepare(assignment, false, &sampled[static_cast<std::size_t>(k)]) : prepare(assignment, pass == 0 && k == 0));
           ++starts_run;
         }
@@ -755,6 +767,7 @@ class HandIk {
         Start& st = starts[order[k]];
         if (!screen || (k < static_cast<std::size_t>(options_.screened_keep) && !st.final)) {
           if (std::chrono::steady_clock::now() < deadline) optimise(st, options_.max_evaluations);
+          else out_of_time = true;
         }
         if (st.judged.success()) successes.push_back(st.judged);
         if (better(st.judged, best)) best = st.judged;
@@ -763,6 +776,7 @@ class HandIk {
     best.evaluations = evaluations;
     best.starts_run = starts_run;
     best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+    best.deadline_hit = out_of_time;
     if (starts_run == 0) {
       best.status = pruned == static_cast<int>(assignments.size()) ? HandIkStatus::OutsideHandSpan : HandIkStatus::Deadline;
       best.reason = to_string(best.status);
@@ -783,6 +797,7 @@ class HandIk {
       s.evaluations = best.evaluations;
       s.starts_run = best.starts_run;
       s.seconds = best.seconds;
+      s.deadline_hit = best.deadline_hit;
     }
     return successes;
   }

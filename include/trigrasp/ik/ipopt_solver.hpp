@@ -141,7 +141,7 @@ struct IpoptSolver {
     Ipopt::SmartPtr<detail::IpoptHandIkNlp<Problem>> nlp = new detail::IpoptHandIkNlp<Problem>(problem, x, lower, upper, limits);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(GetRawPtr(nlp)));
     const bool limit = status == Ipopt::Maximum_Iterations_Exceeded || status == Ipopt::Maximum_CpuTime_Exceeded || nlp->timed_out();
-    return {static_cast<int>(status), limit};
+    return {static_cast<int>(status), limit, status == Ipopt::Maximum_CpuTime_Exceeded || nlp->timed_out()};
   }
 };
 

@@ -48,7 +48,7 @@ struct SearchOptions {
   void validate(const char* where) const {
     if (keep < 1) detail::throw_invalid(where, "keep", keep, "must be at least 1");
     detail::require_non_negative(where, "keep_separation", keep_separation);
-    detail::require_positive(where, "time_budget", time_budget);
+    detail::require_duration(where, "time_budget", time_budget);
     if (std::isnan(target_cost)) detail::throw_invalid(where, "target_cost", target_cost, "must not be NaN");
   }
 };

@@ -7,9 +7,9 @@
 #pragma once
 
 #include "search.hpp"
+#include "../detail/parallel.hpp"
 
 #include <exception>
-#include <thread>
 #include <vector>
 
 namespace trigrasp {
@@ -42,20 +42,14 @@ std::vector<SearchResult> search_shapes(const Searcher& searcher, const ContactS
   }
   std::vector<SearchResult> results(shapes.size());
   std::vector<std::exception_ptr> errors(shapes.size());
-  const std::size_t workers = threads == 0 ? shapes.size() : std::min<std::size_t>(threads, shapes.size());
-  auto work = [&](std::size_t first) {
-    for (std::size_t k = first; k < shapes.size(); k += workers) {
-      try {
-        results[k] = searcher.run(contacts, objectives[k], per_run[k]);
-      } catch (...) {
-        errors[k] = std::current_exception();
-      }
+  const unsigned workers = threads == 0 ? static_cast<unsigned>(shapes.size()) : threads;
+  detail::parallel_for_each_index(shapes.size(), workers, [&](std::size_t k) {
+    try {
+      results[k] = searcher.run(contacts, objectives[k], per_run[k]);
+    } catch (...) {
+      errors[k] = std::current_exception();  // every run ends; the first shape's error is thrown
     }
-  };
-  std::vector<std::thread> pool;
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  if (workers > 0) work(0);
-  for (auto& t : pool) t.join();
+  });
   for (auto& e : errors) {
     if (e) std::rethrow_exception(e);
   }
