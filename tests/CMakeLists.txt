@@ -24,10 +24,11 @@ add_executable(trigrasp_tests
   test_arm.cpp
   test_pipeline.cpp
   test_eval.cpp
+  test_bad_input.cpp
   test_version.cpp)
 target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
   trigrasp_project_options)
-target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")
 doctest_discover_tests(trigrasp_tests)
 
@@ -76,6 +77,10 @@ if(TARGET trigrasp-plan)
   add_test(NAME cli.plan_json_and_svg
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
       -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
+  # Bad input and unwritable outputs: exit statuses and messages, never a crash or a lost file.
+  add_test(NAME cli.bad_input
+    COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
+      -DSANITIZE=${TRIGRASP_SANITIZE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_bad_input.cmake)
 endif()
 
 # IPOPT as the hand IK's local solver (trigrasp/ik/ipopt_solver.hpp), only where IPOPT is

@@ -1,0 +1,191 @@
+// trigrasp-plan's command line: every option parsed strictly into a PlanCommand, or a UsageError
+// naming the option. Whole numbers are whole (no sign, no fraction, no exponent, in range); real
+// numbers are finite and in their option's range; a zero quaternion and an inverted crop box are
+// refused; the PlanOptions that come out are validated. Kept apart from main() so that the
+// argument fuzzer (tests/fuzz/fuzz_cli.cpp) and the tests can call it.
+#pragma once
+
+#include <Eigen/Geometry>
+#include <charconv>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <trigrasp/pipeline.hpp>
+#include <vector>
+
+namespace trigrasp::cli {
+
+/// A command line that cannot be run: the message names the option and what it takes.
+struct UsageError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+struct PlanCommand {
+  std::string input;      ///< cloud file; empty: the embedded default object
+  std::string json_path;  ///< "-": standard output
+  std::string svg_path;
+  std::string hand = "icub";  ///< icub, icub-v2.5 or barrett
+  PlanOptions options;
+  std::optional<Eigen::Vector3d> viewpoint;  ///< cloud frame, metres
+  std::optional<Eigen::AlignedBox3d> crop;   ///< cloud frame, metres
+  bool help = false;
+};
+
+namespace detail {
+
+/// A whole number in [lo, hi]: decimal digits only.
+inline std::uint64_t parse_whole(std::string_view text, std::string_view option, std::uint64_t lo, std::uint64_t hi) {
+  std::uint64_t v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string_view::npos;
+  if (!digits || r.ec != std::errc() || r.ptr != text.data() + text.size() || v < lo || v > hi)
+    throw UsageError(std::string(option) + " takes a whole number from " + std::to_string(lo) + " to " +
+                     std::to_string(hi) + ", not '" + std::string(text) + "'");
+  return v;
+}
+
+/// A finite real number in [lo, hi] (open at lo when `open_low`).
+inline double parse_real(std::string_view text, std::string_view option, double lo, double hi, bool open_low = false) {
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double v = 0.0;
+  const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
+  if (digits.empty() || r.ec != std::errc() || r.ptr != digits.data() + digits.size() || !std::isfinite(v))
+    throw UsageError(std::string(option) + " takes a finite number, not '" + std::string(text) + "'");
+  if (v < lo || v > hi || (open_low && v == lo)) {
+    auto show = [](double x) {
+      std::string s = std::to_string(x);
+      s.erase(s.find_last_not_of('0') + 1);
+      if (!s.empty() && s.back() == '.') s.pop_back();
+      return s;
+    };
+    throw UsageError(std::string(option) + " takes a number in " + (open_low ? "(" : "[") + show(lo) + ", " + show(hi) +
+                     "], not '" + std::string(text) + "'");
+  }
+  return v;
+}
+
+}  // namespace detail
+
+/// Parses trigrasp-plan's arguments (without the program's name).
+inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
+  PlanCommand c;
+  PlanOptions& o = c.options;
+  constexpr double kBig = 1e6;  // metres: any coordinate a robot's cloud can have
+  std::size_t i = 0;
+  auto value = [&](std::string_view option) -> const std::string& {
+    if (i + 1 >= args.size()) throw UsageError(std::string(option) + " needs a value");
+    return args[++i];
+  };
+  auto real = [&](std::string_view option, double lo, double hi, bool open_low = false) {
+    return detail::parse_real(value(option), option, lo, hi, open_low);
+  };
+  auto whole = [&](std::string_view option, std::uint64_t lo, std::uint64_t hi) {
+    return detail::parse_whole(value(option), option, lo, hi);
+  };
+  for (; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "--help" || a == "-h") {
+      c.help = true;
+      return c;
+    } else if (a == "--hand") {
+      c.hand = value(a);
+      if (c.hand != "icub" && c.hand != "icub-v2.5" && c.hand != "barrett")
+        throw UsageError("--hand is icub, icub-v2.5 or barrett, not '" + c.hand + "'");
+    } else if (a == "--mu") {
+      o.mu = real(a, 0.0, 10.0, true);
+    } else if (a == "--normal-error") {
+      o.normal_error = real(a, 0.0, 1.5);
+    } else if (a == "--pad-standoff") {
+      o.hand_ik.pad_standoff = real(a, 0.0, 0.05);
+    } else if (a == "--max-curvature") {
+      o.max_contact_curvature = real(a, 0.0, 1.0);
+    } else if (a == "--pad-fit-tolerance") {
+      o.pad_fit_tolerance = real(a, -1.0, 1.0);
+    } else if (a == "--area-fraction") {
+      o.area_fraction = real(a, 0.0, 1.0, true);
+    } else if (a == "--clearance") {
+      o.hand_ik.phalanx_clearance = true;
+    } else if (a == "--require-clear") {
+      o.require_clear = true;
+    } else if (a == "--hidden-contacts") {
+      o.hidden_contacts = true;
+    } else if (a == "--mirror-outset") {
+      o.mirror_outset = real(a, 0.0, 0.049);
+    } else if (a == "--mirror-from-seen") {
+      o.mirror_from_plane = false;
+    } else if (a == "--near-top") {
+      o.near_top_search = true;
+    } else if (a == "--thorough") {
+      o = trigrasp::thorough_options(o);
+    } else if (a == "--ik-starts") {
+      o.hand_ik.starts = static_cast<int>(whole(a, 1, 100));
+    } else if (a == "--up") {
+      for (int k = 0; k < 3; ++k) o.up[k] = real(a, -1.0, 1.0);
+      const double n = o.up.norm();
+      if (n > 0.0 && std::abs(n - 1.0) > 1e-3)
+        throw UsageError("--up takes a unit vector or 0 0 0 (its length is " + std::to_string(n) + ")");
+      if (n > 0.0) o.up /= n;
+    } else if (a == "--reserve") {
+      o.reserve_triplets_per_shape = static_cast<std::size_t>(whole(a, 0, 100));
+    } else if (a == "--seed") {
+      o.seed = whole(a, 0, std::numeric_limits<std::uint64_t>::max());
+    } else if (a == "--budget") {
+      o.time_budget = real(a, 0.0, 3600.0, true);
+    } else if (a == "--leaf") {
+      o.voxel_leaf = real(a, 0.0, 1.0, true);
+    } else if (a == "--radius") {
+      o.normal_radius = real(a, 0.0, 1.0, true);
+    } else if (a == "--triplets") {
+      o.triplets_per_shape = static_cast<std::size_t>(whole(a, 1, 100));
+    } else if (a == "--threads") {
+      o.threads = static_cast<unsigned>(whole(a, 0, trigrasp::detail::kMaxThreads));
+    } else if (a == "--crop") {
+      double v[6];
+      for (double& x : v) x = real(a, -kBig, kBig);
+      for (int k = 0; k < 3; ++k) {
+        if (v[2 * k] > v[2 * k + 1])
+          throw UsageError("--crop x0 x1 y0 y1 z0 z1: the box is inverted along " + std::string(1, "xyz"[k]) + " (" +
+                           std::to_string(v[2 * k]) + " > " + std::to_string(v[2 * k + 1]) + ")");
+      }
+      c.crop = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[2], v[4]), Eigen::Vector3d(v[1], v[3], v[5]));
+    } else if (a == "--cloud-to-root") {
+      double v[7];
+      for (double& x : v) x = real(a, -kBig, kBig);
+      const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+      if (!(q.norm() > 1e-9)) throw UsageError("--cloud-to-root x y z qw qx qy qz: the quaternion is zero");
+      o.cloud_to_root = Eigen::Isometry3d::Identity();
+      o.cloud_to_root.translation() << v[0], v[1], v[2];
+      o.cloud_to_root.linear() = q.normalized().toRotationMatrix();
+    } else if (a == "--viewpoint") {
+      Eigen::Vector3d p;
+      for (int k = 0; k < 3; ++k) p[k] = real(a, -kBig, kBig);
+      c.viewpoint = p;
+    } else if (a == "--json") {
+      c.json_path = value(a);
+      if (c.json_path.empty()) throw UsageError("--json needs a file name, or - for standard output");
+    } else if (a == "--svg") {
+      c.svg_path = value(a);
+      if (c.svg_path.empty() || c.svg_path == "-") throw UsageError("--svg needs a file name");
+    } else if (!a.empty() && a[0] == '-') {
+      throw UsageError("unknown option '" + a + "'");
+    } else if (c.input.empty()) {
+      if (a.empty()) throw UsageError("an empty cloud file name");
+      c.input = a;
+    } else {
+      throw UsageError("one cloud file at most");
+    }
+  }
+  try {
+    o.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return c;
+}
+
+}  // namespace trigrasp::cli
