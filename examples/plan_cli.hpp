@@ -51,7 +51,7 @@ inline std::uint64_t parse_whole(std::string_view text, std::string_view option,
 /// A finite real number in [lo, hi] (open at lo when `open_low`).
 inline double parse_real(std::string_view text, std::string_view option, double lo, double hi, bool open_low = false) {
   std::string_view digits = text;
-  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  if (digits.size() > 1 && digits.front() == '+' && digits[1] != '-') digits.remove_prefix(1);  // "+-1" is no number
   double v = 0.0;
   const auto r = std::from_chars(digits.data(), digits.data() + digits.size(), v);
   if (digits.empty() || r.ec != std::errc() || r.ptr != digits.data() + digits.size() || !std::isfinite(v))

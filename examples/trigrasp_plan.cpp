@@ -1,6 +1,7 @@
 // trigrasp-plan: plan a three-finger grasp on a point cloud (PCD), or, with no file, on the
 // embedded default object, and write the ranked grasps as JSON and a picture as SVG.
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -102,6 +103,10 @@ std::vector<Capsule> capsules_in_root(const Hand& hand, const Grasp& g) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A closed pipe or a file-size limit is an error reported with its path (exit 1), not a
+  // signal that ends the program with a temporary file left behind.
+  std::signal(SIGPIPE, SIG_IGN);
+  std::signal(SIGXFSZ, SIG_IGN);
   cli::PlanCommand command;
   try {
     command = cli::parse_plan_arguments(std::vector<std::string>(argv + 1, argv + argc));
@@ -169,6 +174,10 @@ int main(int argc, char** argv) {
                          std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, NoArm{},
                                                                          Eigen::Isometry3d::Identity()}));
     }
+  } catch (const std::invalid_argument& e) {
+    // An option value the planner refuses for this cloud (a voxel leaf too fine for its extent).
+    std::fprintf(stderr, "trigrasp-plan: %s (see --help)\n", e.what());
+    return 2;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "trigrasp-plan: %s\n", e.what());
     return 1;

@@ -7,10 +7,13 @@
 // the reason for a tiny cloud). The CLI's own exit codes are checked in tests/cli/check_bad_input.cmake.
 #include <doctest/doctest.h>
 #include <sys/resource.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <chrono>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -110,7 +113,7 @@ TEST_CASE("bad input 1: a PCD header whose sizes wrap round 64 bits is refused, 
   // 128 fields and 2^34 points: a size too large to allocate, refused before any allocation.
   const std::string e2 = runtime_error_of(
       [&] { (void)trigrasp::io::parse_pcd(pcd_header(128, "8", "1048576", "17179869184", "1", "binary") + "junk"); });
-  CHECK_FALSE(e2.empty());
+  CHECK(e2.find("overflows") != std::string::npos);  // 128 x 2^20 x 8 bytes x 2^34 points = 2^64
   // WIDTH x HEIGHT = 2^64 wrapped to 0 points, and the reader accepted an empty cloud.
   const std::string e3 = runtime_error_of(
       [&] { (void)trigrasp::io::parse_pcd(pcd_header(3, "4", "1", "4294967296", "4294967296", "ascii")); });
@@ -137,6 +140,27 @@ TEST_CASE("bad input 2: binary PCD data longer or shorter than the header says i
   CHECK(runtime_error_of([&] {
           (void)trigrasp::io::parse_pcd(compressed + std::string(100, 'x'));
         }).find("over-long") != std::string::npos);
+  // The report's file: POINTS 3000 over 11,860 points' compressed data.
+  const std::string lying_compressed =
+      replace_once(replace_once(compressed, "WIDTH 11860", "WIDTH 3000"), "POINTS 11860", "POINTS 3000");
+  CHECK_FALSE(runtime_error_of([&] { (void)trigrasp::io::parse_pcd(lying_compressed); }).empty());
+  // A compressed block whose size words claim 40 times its length (within what LZF could
+  // reach) while its stream expands to less: refused before the output is allocated.
+  {
+    const std::string tag = "DATA binary_compressed\n";
+    const std::size_t at = compressed.find(tag) + tag.size();
+    std::uint32_t words[2];
+    std::memcpy(words, compressed.data() + at, 8);
+    const std::uint32_t points = 40 * words[0] / 12;
+    const std::string header =
+        replace_once(replace_once(compressed.substr(0, at), "WIDTH 11860", "WIDTH " + std::to_string(points)),
+                     "POINTS 11860", "POINTS " + std::to_string(points));
+    std::string body = compressed.substr(at);
+    words[1] = points * 12;
+    std::memcpy(body.data() + 4, &words[1], 4);
+    const std::string e = runtime_error_of([&] { (void)trigrasp::io::parse_pcd(header + body); });
+    CHECK(e.find("do not expand") != std::string::npos);
+  }
   // Zero padding after the block, as PCL leaves it (../shared/data/clouds/milk.pcd has 3,913 bytes).
   CHECK(trigrasp::io::parse_pcd(compressed + std::string(100, '\0')).points.size() == 11860);
   // An ASCII body under DATA binary: said to be text, not "too sparse" later on.
@@ -175,7 +199,15 @@ TEST_CASE("bad input 3: an output that cannot be written whole is an error, and 
   CHECK(slurp(good) == "second");  // the old content, not 4,096 bytes of the new
   std::size_t files = 0;
   for (const auto& entry : fs::directory_iterator(dir.path)) files += entry.is_regular_file();
-  CHECK(files == 1);       // no temporary file left behind
+  CHECK(files == 1);  // no temporary file left behind
+  // A replaced file keeps its permissions; a symbolic link is written through, and stays a link.
+  fs::permissions(good, fs::perms::owner_read | fs::perms::owner_write);
+  trigrasp::io::write_file_atomically(good, "third");
+  CHECK(fs::status(good).permissions() == (fs::perms::owner_read | fs::perms::owner_write));
+  fs::create_symlink(good, dir.path / "link.json");
+  trigrasp::io::write_file_atomically((dir.path / "link.json").string(), "fourth");
+  CHECK(fs::is_symlink(dir.path / "link.json"));
+  CHECK(slurp(good) == "fourth");
   if (::geteuid() != 0) {  // root writes into any folder
     fs::create_directories(dir.path / "locked");
     fs::permissions(dir.path / "locked", fs::perms::owner_read | fs::perms::owner_exec);
@@ -184,6 +216,49 @@ TEST_CASE("bad input 3: an output that cannot be written whole is an error, and 
                 }).empty());
     fs::permissions(dir.path / "locked", fs::perms::owner_all);
   }
+}
+
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+TEST_CASE(
+    "bad input 5: threads that cannot start leave the work to those that did (a child with little address space)") {
+  // The report: 200 threads' stacks in 800 MB of address space ended in std::terminate. A forked
+  // child limits its address space so that most of 256 threads cannot start, runs the pool and
+  // exits 0 only when every index ran once. AddressSanitizer reserves terabytes of address space,
+  // so the limit cannot be used there.
+  if (kAddressSanitizer) return;
+  const pid_t child = ::fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    rlimit limit{};
+    ::getrlimit(RLIMIT_AS, &limit);
+    limit.rlim_cur = 512UL << 20;  // 512 MB: room for the process and a few dozen 8 MB stacks, not 256
+    if (::setrlimit(RLIMIT_AS, &limit) != 0) ::_exit(10);
+    std::vector<std::atomic<int>> visits(1000);
+    try {
+      trigrasp::detail::parallel_for_each_index(visits.size(), 256, [&](std::size_t i) { ++visits[i]; });
+    } catch (...) {
+      ::_exit(11);
+    }
+    for (const auto& v : visits) {
+      if (v.load() != 1) ::_exit(12);
+    }
+    ::_exit(0);
+  }
+  int status = 0;
+  REQUIRE(::waitpid(child, &status, 0) == child);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
 }
 
 TEST_CASE(
@@ -239,11 +314,17 @@ TEST_CASE(
   o.normal_radius = 0.1;
   o.time_budget = 0.05;
   o.front_end_points_per_second = 0.0;  // every point, as the report's million-point cloud
+  const auto t0 = std::chrono::steady_clock::now();
   const trigrasp::PlanResult r = trigrasp::plan(cloud, o);
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  CAPTURE(r.reason);
   CHECK_FALSE(r.found());
   CHECK(r.deadline_hit);
   CHECK((r.failed_stage == trigrasp::PlanStage::Normals || r.failed_stage == trigrasp::PlanStage::Sampling));
   CHECK(r.reason.find("time budget") != std::string::npos);
+  // Without the normals' own deadline this cloud takes seconds; the bound leaves room for a
+  // slow sanitizer build.
+  CHECK(elapsed < o.time_budget + 1.0);
   // The deadline as a NormalOptions field: already past, nothing is computed.
   const trigrasp::KdTree tree(cloud);
   trigrasp::NormalOptions no;
@@ -271,6 +352,8 @@ TEST_CASE("bad input 7: the CLI's numbers are parsed strictly, with the option's
     CHECK(usage_error_of({"--budget", bad}).find("--budget") != std::string::npos);
   }
   CHECK(usage_error_of({"--mu", "nan"}).find("--mu") != std::string::npos);
+  CHECK(usage_error_of({"--budget", "+-1"}).find("--budget") != std::string::npos);
+  CHECK(parse({"--budget", "+2.5"}).options.time_budget == 2.5);
   CHECK(usage_error_of({"--leaf"}).find("needs a value") != std::string::npos);
   CHECK(usage_error_of({"--cloud-to-root", "0", "0", "0", "0", "0", "0", "0"}).find("quaternion is zero") !=
         std::string::npos);
@@ -308,6 +391,50 @@ TEST_CASE("bad input 8: coordinates finite as doubles but infinite as floats cou
       "property double z\nend_header\n0 0 0\n0 0 4e38\n");
   CHECK(z.points.size() == 1);
   CHECK(z.dropped_non_finite == 1);
+}
+
+namespace {
+// SLSQP, 5 ms slower per local solve: as a loaded machine makes it. The hand IK solves each
+// triplet with tens of local solves, so a 50 ms wall-clock limit per triplet cut it short.
+struct SlowSolver {
+  template <class Problem>
+  trigrasp::LocalSolveOutcome operator()(Problem& problem, std::vector<double>& x, const std::vector<double>& lower,
+                                         const std::vector<double>& upper,
+                                         const trigrasp::LocalSolveLimits& limits) const {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    return trigrasp::SlsqpSolver{}(problem, x, lower, upper, limits);
+  }
+};
+}  // namespace
+
+TEST_CASE("bad input 9: a slower machine gives the hand IK the same answer, since its default limits are counted") {
+  const auto view = trigrasp::sensor::default_object_view(1);
+  trigrasp::PlanOptions o;
+  o.viewpoint = trigrasp::sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+  o.time_budget = 30.0;                // a busy machine must not cut the plan that gives the triplet
+  std::vector<Eigen::Vector3f> cloud;  // as trigrasp-plan reads it
+  for (const auto& p : view.points) cloud.push_back(p.cast<float>());
+  const trigrasp::PlanResult planned = trigrasp::plan(cloud, o);
+  CAPTURE(planned.reason);
+  REQUIRE(planned.found());
+  trigrasp::Triplet triplet;
+  for (std::size_t f = 0; f < 3; ++f) triplet[f] = planned.grasps.front().contacts[f];
+  trigrasp::Ellipsoid object;
+  object.centre = Eigen::Vector3d(-0.32, 0.0, -0.049);
+  object.inverse_shape = Eigen::Vector3d(1 / (0.034 * 0.034), 1 / (0.034 * 0.034), 1 / (0.051 * 0.051)).asDiagonal();
+  const trigrasp::HandIkOptions defaults;
+  const trigrasp::HandIk<trigrasp::IcubRightHand> fast;
+  const trigrasp::HandIk<trigrasp::IcubRightHand, SlowSolver> slow;
+  const auto a = fast.solve_all(triplet, object, defaults.time_budget);
+  const auto b = slow.solve_all(triplet, object, defaults.time_budget);
+  REQUIRE(a.size() == b.size());
+  CHECK(b.front().starts_run >= 6);  // 6 x 5 ms of sleep alone, with the solves more than the old 50 ms
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    CHECK_FALSE(b[k].deadline_hit);
+    CHECK(a[k].success() == b[k].success());
+    CHECK(a[k].cost == b[k].cost);
+    CHECK(a[k].joints == b[k].joints);
+  }
 }
 
 TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads") {

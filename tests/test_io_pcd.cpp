@@ -105,7 +105,7 @@ TEST_CASE("PCD: broken files get a clear error, never a crash") {
   fails_with(replace_once(replace_once(good_binary, "POINTS 257", "POINTS 300"), "WIDTH 257", "WIDTH 300"), "truncated");
   fails_with(replace_once(replace_once(good, "POINTS 257", "POINTS 200"), "WIDTH 257", "WIDTH 200"), "uncompressed size");
   fails_with(replace_once(good_ascii, "POINTS 257", "POINTS 256").replace(good_ascii.find("WIDTH 257"), 9, "WIDTH 256"),
-             "more data lines");
+             "over-long");
   // An ascii header promising half a billion points over one data line: "truncated", without
   // first reserving gigabytes for them (found by the readers fuzzer).
   fails_with("VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 555555553\nHEIGHT 1\nDATA ascii\n0 0 1\n", "truncated");
@@ -121,7 +121,7 @@ TEST_CASE("PCD: broken files get a clear error, never a crash") {
     std::string corrupt = good;  // keep the sizes, scramble the LZF stream
     const std::size_t data = corrupt.find("binary_compressed\n") + 18 + 8;
     for (std::size_t i = data; i < corrupt.size(); i += 3) corrupt[i] = static_cast<char>(0xFF);
-    fails_with(corrupt, "LZF decompression failed");
+    fails_with(corrupt, "LZF data");
   }
   CHECK_THROWS_AS((void)trigrasp::io::read_pcd("/nonexistent/cloud.pcd"), std::runtime_error);
 }

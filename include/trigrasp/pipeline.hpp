@@ -1097,6 +1097,8 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
       if (any) shapes.push_back(m);
     }
   }
+  // The view's completion and the contact sets take time in proportion to the cloud read.
+  if (Clock::now() >= deadline) return finish(PlanStage::Search, out_of_time("view completion", " (before the search)"));
   GraspObjective<SizeCost, ShapeCost> objective;
   objective.mu = options.mu;
   objective.normal_error = options.normal_error;
@@ -1257,7 +1259,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
     // With phalanx clearance on, a triplet the hand cannot take clear of the object is solved
     // again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
     if (options.hand_ik.phalanx_clearance && !hand_solutions.front().success() && remaining() > 0.0)
-      hand_solutions = hand_ik.without_phalanx_clearance().solve_all(triplet, object, std::min(options.hand_ik.time_budget, remaining()));
+      hand_solutions = hand_ik.without_phalanx_clearance().solve_all(triplet, object, std::min(options.hand_ik.time_budget, std::max(1e-4, remaining())));
     hand_seconds[task] = since(th);
     timed_out[task] = 0;
     auto note_time = [&](bool cut) {

@@ -71,14 +71,14 @@ if(NOT uid STREQUAL "0")  # root writes into any folder
   expect("--svg into an unwritable folder" 1 "cannot write ${scratch}/locked/p\\.svg" ARGS --svg ${scratch}/locked/p.svg)
   file(CHMOD ${scratch}/locked PERMISSIONS OWNER_READ OWNER_WRITE OWNER_EXECUTE)
 endif()
-# A full disk, as a file-size limit with SIGXFSZ ignored: write() fails with EFBIG as it does with
-# ENOSPC. The SVG (about 400 kB) must not be left cut at the limit.
+# A full disk, as a file-size limit: write() fails with EFBIG as it does with ENOSPC (the planner
+# ignores SIGXFSZ, which would end it). The SVG (about 400 kB) must not be left cut at the limit.
 expect("--svg onto a full disk" 1 "cannot write ${scratch}/full\\.svg"
-  SHELL "trap '' XFSZ && ulimit -f 64 && exec '${PLANNER}' --svg '${scratch}/full.svg'")
+  SHELL "ulimit -f 64 && exec '${PLANNER}' --svg '${scratch}/full.svg'")
 if(EXISTS ${scratch}/full.svg)
   set(failures "${failures}\n--svg onto a full disk left a partial ${scratch}/full.svg")
 endif()
-file(GLOB leftovers ${scratch}/*.tmp.*)
+file(GLOB leftovers ${scratch}/.trigrasp-*)
 if(leftovers)
   set(failures "${failures}\ntemporary files left behind: ${leftovers}")
 endif()
@@ -92,6 +92,19 @@ elseif(NOT err MATCHES "grasp")
   set(failures "${failures}\n--json -: the text report should go to standard error:\n${err}")
 else()
   message(STATUS "ok: --json - (standard output parses as JSON)")
+endif()
+
+# ... and a closed pipe: an error (exit 1), not death by SIGPIPE (141). `true` reads nothing and
+# exits before the plan is written.
+execute_process(COMMAND /bin/sh -c "{ '${PLANNER}' --json - 2>'${scratch}/pipe.err'; echo $? >'${scratch}/pipe.status'; } | true"
+  TIMEOUT 120)
+file(READ ${scratch}/pipe.status pipe_status)
+file(READ ${scratch}/pipe.err pipe_err)
+string(STRIP "${pipe_status}" pipe_status)
+if(NOT pipe_status STREQUAL "1" OR NOT pipe_err MATCHES "standard output")
+  set(failures "${failures}\n--json - into a closed pipe: exit '${pipe_status}', expected 1:\n${pipe_err}")
+else()
+  message(STATUS "ok: --json - into a closed pipe (exit 1)")
 endif()
 
 # 5. Threads that cannot start (200 threads' stacks do not fit in 800 MB of address space):
@@ -114,6 +127,9 @@ expect("--mu inf" 2 "--mu" ARGS --mu inf)
 expect("zero quaternion" 2 "quaternion" ARGS --cloud-to-root 0 0 0 0 0 0 0)
 expect("inverted crop box" 2 "inverted along x" ARGS --crop 1 0 -1 1 -1 1)
 expect("unknown option" 2 "--frobnicate" ARGS --frobnicate)
+expect("--budget +-1" 2 "--budget" ARGS --budget +-1)
+# A leaf the planner refuses for this cloud's extent (its voxel grid would overflow): a usage error.
+expect("--leaf 1e-9" 2 "leaf|voxel" ARGS --leaf 1e-9)
 
 # 10. A directory or a device as input, and a type told by content, not by the extension's case.
 expect("a directory as input" 1 "${scratch}.*directory" ARGS ${scratch})
@@ -121,7 +137,7 @@ expect("/dev/zero as input" 1 "/dev/zero.*regular file" ARGS /dev/zero)
 expect("a missing input" 1 "${scratch}/missing\\.pcd" ARGS ${scratch}/missing.pcd)
 file(WRITE ${scratch}/UPPER.PLY "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n"
   "property float z\nend_header\n0.30 0 0\n0.31 0 0\n0.30 0.01 0\n")
-expect("an upper-case .PLY read as PLY" 3 "PLY|contacts|grasp" ARGS ${scratch}/UPPER.PLY)
+expect("an upper-case .PLY read as PLY" 3 "UPPER\\.PLY: 3 points" ARGS ${scratch}/UPPER.PLY)
 
 if(failures)
   message(FATAL_ERROR "trigrasp-plan on bad input:${failures}")

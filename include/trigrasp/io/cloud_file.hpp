@@ -84,7 +84,8 @@ inline std::string read_input_file(const char* reader, const std::string& path, 
   namespace fs = std::filesystem;
   std::error_code ec;
   const fs::file_status status = fs::status(path, ec);
-  if (ec || !fs::exists(status)) detail::io_error(reader, path, "cannot open (no such file)");
+  if (ec && ec != std::errc::no_such_file_or_directory) detail::io_error(reader, path, "cannot open: " + ec.message());
+  if (!fs::exists(status)) detail::io_error(reader, path, "cannot open (no such file)");
   if (fs::is_directory(status)) detail::io_error(reader, path, "is a directory, not a file");
   const bool regular = fs::is_regular_file(status);
   if (!regular && !fs::is_fifo(status)) detail::io_error(reader, path, "is not a regular file (a device or a socket)");

@@ -31,6 +31,7 @@
 // }
 #pragma once
 
+#include "../detail/utf8.hpp"
 #include "../pipeline.hpp"
 
 #include <cmath>
@@ -41,17 +42,32 @@
 namespace trigrasp::io {
 
 namespace detail {
+/// A JSON string: quotes, backslashes and control characters escaped; bytes that are not
+/// well-formed UTF-8 (a label or reason from anywhere) replaced by U+FFFD, so that the output
+/// is always valid JSON.
 inline std::string json_string(const std::string& s) {
   std::ostringstream o;
   o << '"';
-  for (const char c : s) {
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const char c = s[i];
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x80) {
+      const std::size_t n = trigrasp::detail::utf8_length(s, i);
+      if (n == 0) {
+        o << "\\ufffd";
+      } else {
+        o << s.substr(i, n);
+        i += n - 1;
+      }
+      continue;
+    }
     switch (c) {
       case '"': o << "\\\""; break;
       case '\\': o << "\\\\"; break;
       case '\n': o << "\\n"; break;
       case '\t': o << "\\t"; break;
       default:
-        if (static_cast<unsigned char>(c) < 0x20) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(c) << std::dec;
+        if (u < 0x20 || u == 0x7f) o << "\\u" << std::hex << std::setw(4) << std::setfill('0') << int(u) << std::dec;
         else o << c;
     }
   }

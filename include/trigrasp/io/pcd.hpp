@@ -62,15 +62,45 @@ struct PcdHeader {
   }
 };
 
-inline std::vector<std::string_view> split_ws(std::string_view s) {
+/// Most fields a PCD header may declare (PCL's own clouds have a few dozen).
+inline constexpr std::size_t kMaxPcdFields = 65536;
+
+/// The whitespace-separated tokens of `s`, at most `max_tokens` + 1 of them (one more than
+/// allowed tells the caller there are too many, without storing a hostile line's every token).
+inline std::vector<std::string_view> split_ws(std::string_view s, std::size_t max_tokens = kMaxPcdFields + 1) {
   std::vector<std::string_view> out;
   std::size_t i = 0;
-  while (i < s.size()) {
+  while (i < s.size() && out.size() <= max_tokens) {
     while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
     std::size_t j = i;
     while (j < s.size() && s[j] != ' ' && s[j] != '\t' && s[j] != '\r') ++j;
     if (j > i) out.push_back(s.substr(i, j - i));
     i = j;
+  }
+  return out;
+}
+
+/// The number of bytes an LZF stream (liblzf's format) expands to, or SIZE_MAX when it is
+/// malformed (a back-reference before the start, a run past the end): one pass, no output.
+inline std::size_t lzf_output_length(const unsigned char* in, std::size_t size) {
+  std::size_t i = 0, out = 0;
+  while (i < size) {
+    const unsigned ctrl = in[i++];
+    if (ctrl < 32) {  // a literal run of ctrl + 1 bytes
+      if (size - i < ctrl + 1) return std::numeric_limits<std::size_t>::max();
+      i += ctrl + 1;
+      out += ctrl + 1;
+      continue;
+    }
+    std::size_t length = ctrl >> 5;  // a back-reference of length + 2 bytes
+    if (length == 7) {
+      if (i >= size) return std::numeric_limits<std::size_t>::max();
+      length += in[i++];
+    }
+    if (i >= size) return std::numeric_limits<std::size_t>::max();
+    const std::size_t offset = ((ctrl & 0x1fU) << 8) + in[i++] + 1;
+    if (offset > out) return std::numeric_limits<std::size_t>::max();
+    out += length + 2;
   }
   return out;
 }
@@ -112,6 +142,7 @@ inline PcdHeader parse_pcd_header(std::string_view text, const std::string& wher
     };
     if (key == "VERSION") {
     } else if (key == "FIELDS" || key == "COLUMNS") {
+      if (tok.size() - 1 > kMaxPcdFields) io_error("read_pcd", where, "more than " + std::to_string(kMaxPcdFields) + " FIELDS");
       h.fields.clear();
       for (std::size_t i = 1; i < tok.size(); ++i) h.fields.push_back(PcdField{std::string(tok[i])});
       have_fields = true;
@@ -262,23 +293,30 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
 
   if (h.encoding == PcdEncoding::Ascii) {
     // Parse all numbers first (so that a short or over-long file fails before any point is kept).
+    // The data lines are counted before anything is allocated: a header may promise far more
+    // points than the file has, and the values are then reserved exactly.
+    std::size_t lines = 0;
+    for (std::size_t pos = 0; pos < data.size();) {
+      std::size_t end = data.find('\n', pos);
+      if (end == std::string_view::npos) end = data.size();
+      if (data.substr(pos, end - pos).find_first_not_of(" \t\r") != std::string_view::npos) ++lines;
+      pos = end + 1;
+    }
+    if (lines > h.points) detail::io_error("read_pcd", where, "over-long: " + std::to_string(lines) + " data lines, POINTS says " + std::to_string(h.points));
+    if (lines < h.points) detail::io_error("read_pcd", where, "truncated: " + std::to_string(lines) + " data lines, POINTS says " + std::to_string(h.points));
     std::vector<double> values;
-    // No more than the data can hold (a number takes two bytes at least, with its separator):
-    // a header may promise far more points than the file has.
-    std::size_t promised = 0;
-    if (__builtin_mul_overflow(h.points, h.record_values, &promised)) promised = std::numeric_limits<std::size_t>::max();
-    values.reserve(std::min(promised, data.size() / 2 + 1));
+    values.reserve(detail::checked_product("read_pcd", where, lines, h.record_values, "the data lines x the values per point"));
     std::size_t pos = 0, line_no = 0;
     while (pos < data.size()) {
       std::size_t end = data.find('\n', pos);
       if (end == std::string_view::npos) end = data.size();
-      const auto tok = detail::split_ws(data.substr(pos, end - pos));
+      const auto tok = detail::split_ws(data.substr(pos, end - pos), h.record_values);
       pos = end + 1;
       if (tok.empty()) continue;
       ++line_no;
       if (line_no > h.points) detail::io_error("read_pcd", where, "more data lines than POINTS (" + std::to_string(h.points) + ")");
       if (tok.size() != h.record_values)
-        detail::io_error("read_pcd", where, "data line " + std::to_string(line_no) + " has " + std::to_string(tok.size()) +
+        detail::io_error("read_pcd", where, "data line " + std::to_string(line_no) + " has " + (tok.size() > h.record_values ? "more than " + std::to_string(h.record_values) : std::to_string(tok.size())) +
                                                 " values, the header declares " + std::to_string(h.record_values));
       for (const auto t : tok) {
         double v = 0.0;
@@ -303,7 +341,8 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
     // Numbers written as text where bytes were promised (DATA binary over an ASCII body) are
     // refused even when their length happens to be the payload's: binary coordinates whose every
     // byte is a digit, sign, point, 'e', space or newline do not occur in a real cloud.
-    const bool numeric_text = data.find('\n') != std::string_view::npos && data.find_first_of("0123456789") != std::string_view::npos &&
+    const bool all_float = std::all_of(h.fields.begin(), h.fields.end(), [](const auto& f) { return f.type == 'F'; });
+    const bool numeric_text = all_float && data.find('\n') != std::string_view::npos && data.find_first_of("0123456789") != std::string_view::npos &&
                               data.find_first_not_of("0123456789.+-eE \t\r\n") == std::string_view::npos;
     if (data.size() == payload && numeric_text)
       detail::io_error("read_pcd", where, "the binary data is numbers written as text: should the header say DATA ascii?");
@@ -346,6 +385,10 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
   if (uncompressed > 100 * static_cast<std::size_t>(compressed) + 1024)
     detail::io_error("read_pcd", where, "the uncompressed size (" + std::to_string(uncompressed) + " bytes) is more than LZF can expand " +
                                             std::to_string(compressed) + " compressed bytes to");
+  // The LZF stream's own length, walked before the output is allocated: a 40 MB file may
+  // declare 4 GiB within the bound above, and must not be given it unless its data say so.
+  if (detail::lzf_output_length(raw + 8, compressed) != uncompressed)
+    detail::io_error("read_pcd", where, "the LZF data do not expand to the uncompressed size (" + std::to_string(uncompressed) + " bytes)");
   std::vector<unsigned char> soa(payload);
   if (payload > 0) {
     const unsigned got = lzf_decompress(raw + 8, compressed, soa.data(), static_cast<unsigned>(payload));

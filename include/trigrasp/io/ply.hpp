@@ -77,6 +77,9 @@ inline double ply_binary_value(const unsigned char* p, int size, char kind, bool
 
 }  // namespace detail
 
+/// Most numbers an ASCII PLY data line may hold (its properties and lists' items).
+inline constexpr std::size_t kMaxPlyLineValues = 1 << 16;
+
 inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<memory>") {
   // Header.
   std::size_t pos = 0;
@@ -207,6 +210,8 @@ inline CloudFile parse_ply(std::string_view bytes, const std::string& where = "<
           if (r.ec != std::errc() || r.ptr != t.data() + t.size())
             detail::io_error("read_ply", where, "data line " + std::to_string(line_no) + ": bad number '" + std::string(line.substr(p, q - p)) + "'");
           tokens.push_back(v);
+          if (tokens.size() > kMaxPlyLineValues)
+            detail::io_error("read_ply", where, "data line " + std::to_string(line_no) + " has more than " + std::to_string(kMaxPlyLineValues) + " numbers");
           p = q;
         }
         // Walk the properties over the tokens (lists carry their own count).

@@ -7,11 +7,13 @@
 // palm and phalanges in the planned pose (capsules, drawn as round-capped strokes of their width).
 #pragma once
 
+#include "../detail/utf8.hpp"
 #include "../hand/hand_model.hpp"
 #include "../pipeline.hpp"
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -30,7 +32,37 @@ struct SvgScene {
   std::string title;
 };
 
+namespace detail {
+/// Text for XML character data: markup characters as entities, control characters and bytes
+/// that are not well-formed UTF-8 as '?'.
+inline std::string xml_text(const std::string& s) {
+  std::string out;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const auto u = static_cast<unsigned char>(s[i]);
+    if (u >= 0x80) {
+      const std::size_t n = trigrasp::detail::utf8_length(s, i);
+      if (n == 0) {
+        out += '?';
+      } else {
+        out += s.substr(i, n);
+        i += n - 1;
+      }
+    } else if (s[i] == '<') out += "&lt;";
+    else if (s[i] == '>') out += "&gt;";
+    else if (s[i] == '&') out += "&amp;";
+    else if (s[i] == '\'') out += "&apos;";
+    else if (s[i] == '"') out += "&quot;";
+    else if (u < 0x20 || u == 0x7f) out += u == '\t' ? '\t' : '?';
+    else out += s[i];
+  }
+  return out;
+}
+}  // namespace detail
+
+/// The scene in four panels of `panel` pixels (clamped to 40..4000). Points and segments that
+/// are not finite, or far outside their panel, are left out rather than written as "nan".
 inline std::string to_svg(const SvgScene& scene, int panel = 420) {
+  panel = std::clamp(panel, 40, 4000);
   struct View {
     const char* name;
     Eigen::Matrix<double, 2, 3> projection;  // rows: screen right, screen up
@@ -44,17 +76,23 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     views[3] = {"oblique", views[1].projection * r};
   }
   // What to fit: the contacts, sampled points and hand when there is a grasp, else the cloud.
-  std::vector<Eigen::Vector3d> fit = scene.sampled;
+  auto finite_only = [](const std::vector<Eigen::Vector3d>& points) {
+    std::vector<Eigen::Vector3d> out;
+    for (const auto& p : points) {
+      if (p.allFinite() && p.cwiseAbs().maxCoeff() < 1e6) out.push_back(p);
+    }
+    return out;
+  };
+  std::vector<Eigen::Vector3d> fit = finite_only(scene.sampled);
   for (const auto& c : scene.hand) {
-    fit.push_back(c.a);
-    fit.push_back(c.b);
+    for (const auto& p : finite_only({c.a, c.b})) fit.push_back(p);
   }
-  if (fit.empty()) fit = scene.cloud;
+  if (fit.empty()) fit = finite_only(scene.cloud);
   std::ostringstream svg;
   const int width = 2 * panel, height = 2 * panel + 30;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height << "' viewBox='0 0 " << width << ' ' << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
-  svg << "<text x='8' y='18' font-size='14'>" << scene.title << "</text>\n";
+  svg << "<text x='8' y='18' font-size='14'>" << detail::xml_text(scene.title) << "</text>\n";
   char buf[256];
   for (std::size_t v = 0; v < views.size(); ++v) {
     const auto& view = views[v];
@@ -70,6 +108,8 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
       return Eigen::Vector2d(ox + panel / 2.0 + scale * q.x(), oy + panel / 2.0 - scale * q.y());
     };
     auto inside = [&](const Eigen::Vector2d& s) { return s.x() >= ox && s.x() <= ox + panel && s.y() >= oy && s.y() <= oy + panel; };
+    // Segments may leave the panel (they are clipped by the viewer), but not by much.
+    auto drawable = [&](const Eigen::Vector2d& s) { return s.allFinite() && (s - Eigen::Vector2d(ox, oy)).cwiseAbs().maxCoeff() < 10.0 * panel; };
     svg << "<g><rect x='" << ox + 2 << "' y='" << oy + 2 << "' width='" << panel - 4 << "' height='" << panel - 4
         << "' fill='none' stroke='#ccc'/><text x='" << ox + 8 << "' y='" << oy + 16 << "'>" << view.name << "</text>\n";
     const std::size_t stride = std::max<std::size_t>(1, scene.cloud.size() / 1500);
@@ -89,10 +129,11 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     svg << '\n';
     for (const auto& c : scene.hand) {
       const auto a = to_screen(c.a), b = to_screen(c.b);
-      const bool palm = std::string(c.part) == "palm";
+      if (!drawable(a) || !drawable(b) || !std::isfinite(c.radius)) continue;
+      const bool palm = c.part != nullptr && std::string(c.part) == "palm";
       std::snprintf(buf, sizeof buf,
                     "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='0.55' stroke-width='%.1f' stroke-linecap='round'/>",
-                    a.x(), a.y(), b.x(), b.y(), palm ? "#7a5230" : "#d08a3c", std::max(1.0, 2.0 * c.radius * scale));
+                    a.x(), a.y(), b.x(), b.y(), palm ? "#7a5230" : "#d08a3c", std::clamp(2.0 * c.radius * scale, 1.0, double(panel)));
       svg << buf << '\n';
     }
     if (scene.grasp) {
@@ -101,10 +142,12 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
         const Eigen::Vector3d n = c.normal;
         const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
         const auto p = to_screen(c.position);
+        if (!drawable(p) || !drawable(to_screen(c.position + 1.3 * length * n)) || !std::isfinite(half)) continue;
         for (int k = 0; k < 8; ++k) {  // cone generators around -n: the directions a finger may push
           const double phi = k * std::numbers::pi / 4;
           const Eigen::Vector3d d = std::cos(half) * n + std::sin(half) * (std::cos(phi) * u + std::sin(phi) * w);
           const auto e = to_screen(c.position + length * d);
+          if (!drawable(e)) continue;
           std::snprintf(buf, sizeof buf, "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#e06666' stroke-width='0.8'/>", p.x(), p.y(), e.x(), e.y());
           svg << buf;
         }

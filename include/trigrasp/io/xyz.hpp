@@ -22,6 +22,9 @@ struct XyzOptions {
   bool normals_in_columns_4_to_6 = false;
 };
 
+/// Most numbers an XYZ line may hold (x y z, a normal, colours and a few more in practice).
+inline constexpr std::size_t kMaxXyzColumns = 1024;
+
 inline CloudFile parse_xyz(std::string_view text, const XyzOptions& options = {}, const std::string& where = "<memory>") {
   CloudFile out;
   out.fields = {"x", "y", "z"};
@@ -49,6 +52,8 @@ inline CloudFile parse_xyz(std::string_view text, const XyzOptions& options = {}
       if (r.ec != std::errc() || r.ptr != t.data() + t.size())
         detail::io_error("read_xyz", where, "line " + std::to_string(line_no) + ": bad number '" + std::string(line.substr(p, q - p)) + "'");
       v.push_back(x);
+      if (v.size() > kMaxXyzColumns)
+        detail::io_error("read_xyz", where, "line " + std::to_string(line_no) + " has more than " + std::to_string(kMaxXyzColumns) + " columns");
       p = q;
     }
     if (v.empty()) continue;
