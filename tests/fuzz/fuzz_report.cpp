@@ -54,53 +54,43 @@ class JsonValidator {
     space();
     const char c = peek();
     if (c == '{') {
-      ++i_;
-      space();
-      if (peek() == '}') {
-        ++i_;
-        return;
-      }
-      for (;;) {
+      return sequence('}', "JSON: ',' or '}' expected", [&] {
         space();
         string();
         space();
         if (peek() != ':') fail("JSON: ':' expected");
         ++i_;
         value(depth + 1);
-        space();
-        if (peek() == ',') {
-          ++i_;
-          continue;
-        }
-        if (peek() != '}') fail("JSON: ',' or '}' expected");
-        ++i_;
-        return;
-      }
+      });
     }
-    if (c == '[') {
-      ++i_;
-      space();
-      if (peek() == ']') {
-        ++i_;
-        return;
-      }
-      for (;;) {
-        value(depth + 1);
-        space();
-        if (peek() == ',') {
-          ++i_;
-          continue;
-        }
-        if (peek() != ']') fail("JSON: ',' or ']' expected");
-        ++i_;
-        return;
-      }
-    }
+    if (c == '[') return sequence(']', "JSON: ',' or ']' expected", [&] { value(depth + 1); });
     if (c == '"') return string();
     if (c == 't') return literal("true");
     if (c == 'f') return literal("false");
     if (c == 'n') return literal("null");
     number();
+  }
+  // An object's members or an array's elements: after the opening bracket, `element` repeated
+  // with commas between, up to `close`; empty allowed.
+  template <class Element>
+  void sequence(char close, const char* expected, Element&& element) {
+    ++i_;
+    space();
+    if (peek() == close) {
+      ++i_;
+      return;
+    }
+    for (;;) {
+      element();
+      space();
+      if (peek() == ',') {
+        ++i_;
+        continue;
+      }
+      if (peek() != close) fail(expected);
+      ++i_;
+      return;
+    }
   }
   void digits() {
     if (!(peek() >= '0' && peek() <= '9')) fail("JSON: digit expected");

@@ -314,7 +314,6 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
       pos = end + 1;
       if (tok.empty()) continue;
       ++line_no;
-      if (line_no > h.points) detail::io_error("read_pcd", where, "more data lines than POINTS (" + std::to_string(h.points) + ")");
       if (tok.size() != h.record_values)
         detail::io_error("read_pcd", where, "data line " + std::to_string(line_no) + " has " + (tok.size() > h.record_values ? "more than " + std::to_string(h.record_values) : std::to_string(tok.size())) +
                                                 " values, the header declares " + std::to_string(h.record_values));
@@ -325,8 +324,6 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
         values.push_back(v);
       }
     }
-    if (line_no != h.points)
-      detail::io_error("read_pcd", where, "truncated: " + std::to_string(line_no) + " data lines, POINTS says " + std::to_string(h.points));
     std::vector<std::size_t> first(h.fields.size());
     for (std::size_t f = 0, c = 0; f < h.fields.size(); c += h.fields[f].count, ++f) first[f] = c;
     auto value = [&](int f, std::size_t i) { return values[i * h.record_values + first[static_cast<std::size_t>(f)]]; };
@@ -380,13 +377,8 @@ inline CloudFile parse_pcd(std::string_view bytes, const std::string& where = "<
     detail::io_error("read_pcd", where,
                      std::string(data.size() - 8 < compressed ? "truncated: " : "over-long: ") + std::to_string(data.size() - 8) +
                          " compressed bytes, the size word says " + std::to_string(compressed));
-  // LZF expands at most 88-fold (a 3-byte back-reference copies 264 bytes): a larger
-  // uncompressed size is a lie, refused before it is allocated.
-  if (uncompressed > 100 * static_cast<std::size_t>(compressed) + 1024)
-    detail::io_error("read_pcd", where, "the uncompressed size (" + std::to_string(uncompressed) + " bytes) is more than LZF can expand " +
-                                            std::to_string(compressed) + " compressed bytes to");
-  // The LZF stream's own length, walked before the output is allocated: a 40 MB file may
-  // declare 4 GiB within the bound above, and must not be given it unless its data say so.
+  // The LZF stream's own length, walked before the output is allocated (one pass, no output):
+  // a size word claiming more than the stream holds is refused before it is allocated.
   if (detail::lzf_output_length(raw + 8, compressed) != uncompressed)
     detail::io_error("read_pcd", where, "the LZF data do not expand to the uncompressed size (" + std::to_string(uncompressed) + " bytes)");
   std::vector<unsigned char> soa(payload);
