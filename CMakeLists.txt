@@ -53,6 +53,21 @@ trigrasp_component(io liblzf::liblzf liblzf-dev "PCD reader, trigrasp/io/pcd.hpp
 trigrasp_component(ik NLopt::nlopt libnlopt-dev "hand and arm IK and the planner, trigrasp/ik/, pipeline.hpp")
 trigrasp_component(urdf urdfdom::urdfdom_model liburdfdom-dev "hands and arms from URDF")
 
+# trigrasp::icub_planner: the iCub planner compiled once per consuming target, in a source file
+# of its own (trigrasp/planner/icub_planner.hpp), so that the files calling plan() compile in a
+# fraction of the time. Still no library to build or install: the source is a header's sibling.
+if(TARGET trigrasp_ik)
+  add_library(trigrasp_icub_planner INTERFACE)
+  add_library(trigrasp::icub_planner ALIAS trigrasp_icub_planner)
+  set_target_properties(trigrasp_icub_planner PROPERTIES EXPORT_NAME icub_planner)
+  target_link_libraries(trigrasp_icub_planner INTERFACE trigrasp_ik)
+  target_compile_definitions(trigrasp_icub_planner INTERFACE TRIGRASP_EXTERN_ICUB_PLANNER)
+  target_sources(trigrasp_icub_planner INTERFACE
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include/trigrasp/planner/icub_planner.cpp>
+    $<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_INCLUDEDIR}/trigrasp/planner/icub_planner.cpp>)
+  list(APPEND TRIGRASP_EXPORTED_TARGETS trigrasp_icub_planner)
+endif()
+
 # ---- install and export ----------------------------------------------------------------------
 install(TARGETS ${TRIGRASP_EXPORTED_TARGETS} EXPORT trigraspTargets)
 install(DIRECTORY include/trigrasp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
@@ -79,8 +94,8 @@ find_package(urdfdom QUIET)
 
 include("${CMAKE_CURRENT_LIST_DIR}/trigraspTargets.cmake")
 set(trigrasp_core_FOUND TRUE)
-set(_trigrasp_components quality io ik urdf)
-set(_trigrasp_dependencies Qhull::qhull_r liblzf::liblzf NLopt::nlopt urdfdom::urdfdom_model)
+set(_trigrasp_components quality io ik urdf icub_planner)
+set(_trigrasp_dependencies Qhull::qhull_r liblzf::liblzf NLopt::nlopt urdfdom::urdfdom_model NLopt::nlopt)
 foreach(component dependency IN ZIP_LISTS _trigrasp_components _trigrasp_dependencies)
   if(TARGET trigrasp::${component} AND TARGET ${dependency})
     set(trigrasp_${component}_FOUND TRUE)

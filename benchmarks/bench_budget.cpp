@@ -103,7 +103,7 @@ int main(int argc, char** argv) {
     o.mu = std::tan(0.8);
     o.time_budget = budget;
     const Runs thin = run(view, o, runs);
-    o.front_end_points_per_second = 0.0;  // baseline: every point
+    o.front_end.points_per_second.reset();  // baseline: every point
     const Runs all = run(view, o, std::max(1, runs / 5));
     for (const auto& [label, r] : {std::pair{"thinned", &thin}, std::pair{"every point", &all}}) {
       std::printf("| %s | %zu | %s | %zu | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %d of %zu |\n", d.name,
@@ -129,8 +129,8 @@ int main(int argc, char** argv) {
     if (st.thorough) o = thorough_options(o);
     o.viewpoint = sensor::icub_eyes_looking_at(kObject).position;
     o.time_budget = st.budget;
-    if (st.leaf > 0.0) o.voxel_leaf = st.leaf;
-    if (st.radius > 0.0) o.normal_radius = st.radius;
+    if (st.leaf > 0.0) o.front_end.voxel_leaf = st.leaf;
+    if (st.radius > 0.0) o.front_end.normal_radius = st.radius;
     std::vector<double> elapsed;
     int hit = 0, found = 0;
     const int stress_runs = std::max(1, runs / 4);

@@ -5,7 +5,7 @@
 //   ./build/benchmarks/trigrasp_bench_front_end --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include "bumpy_surface.hpp"
 
-#include <trigrasp/trigrasp.hpp>
+#include <trigrasp/core.hpp>
 
 #include <benchmark/benchmark.h>
 

@@ -142,7 +142,7 @@ struct Run {
 
 int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR;
-  double area_fraction = PlanOptions{}.area_fraction;
+  double area_fraction = PlanOptions{}.search.area_fraction;
   int repeat = 3;
   int search_seeds = 5;
   HandIkOptions ik_options;

@@ -7,7 +7,7 @@
 //
 // --stagnation sets the swarm's stagnation limit (iterations without a better best), to weigh
 // the search's time against the cost it reaches ("best cost": the lowest search cost over the
-// shapes, median over the repeats; lower is better). --area-fraction sets PlanOptions::area_fraction
+// shapes, median over the repeats; lower is better). --area-fraction sets CandidateSearchOptions::area_fraction
 // (1: the paper's d(T); with --stagnation 400 these are the previous release's search settings).
 // --mid-range-ik-starts: the hand IK's first pass starts from mid-range joints, not from the
 // sampled configurations (HandIkOptions::start_samples 0, the previous default); --start-samples
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   int repeat = 5;
   unsigned threads = 0;
   long stagnation = -1;
-  double area_fraction = PlanOptions{}.area_fraction;
+  double area_fraction = PlanOptions{}.search.area_fraction;
   bool mid_range_starts = false;
   int clearance = -1;  // -1: the planner's default
   int reserve = -1;    // -1: the planner's default
@@ -68,14 +68,15 @@ int main(int argc, char** argv) {
   // The same plans through a Planner made once (the hands sampled at its construction, not in
   // every plan), timed in the same run, alternating with plan().
   std::optional<decltype(make_planner(icub_manipulators()))> planner;
+  Dpso swarm;  // the searcher owns its settings: --stagnation changes this one
+  if (stagnation > 0) swarm.parameters.stagnation_iterations = static_cast<std::size_t>(stagnation);
   for (const auto& path : files) {
     const io::CloudFile cloud = io::read_pcd(path.string());
     PlanOptions o;
     o.threads = threads;
-    if (stagnation > 0) o.swarm.stagnation_iterations = static_cast<std::size_t>(stagnation);
-    o.area_fraction = area_fraction;
+    o.search.area_fraction = area_fraction;
     if (clearance >= 0) o.hand_ik.phalanx_clearance = clearance == 1;
-    if (reserve >= 0) o.reserve_triplets_per_shape = static_cast<std::size_t>(reserve);
+    if (reserve >= 0) o.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(reserve);
     if (start_samples >= 0) o.hand_ik.start_samples = start_samples;
     if (mid_range_starts) {  // the hand IK's previous first pass
       o.hand_ik.start_samples = 0;
@@ -96,12 +97,12 @@ int main(int argc, char** argv) {
       o.cloud_to_root = camera;
       o.viewpoint = Eigen::Vector3d::Zero();
     }
-    if (!planner) planner.emplace(make_planner(icub_manipulators(), o.hand_ik));
+    if (!planner) planner.emplace(make_planner(icub_manipulators(), o.hand_ik, swarm));
     std::vector<double> t[6], best_cost, reused;
     PlanResult last;
     for (int r = 0; r < repeat; ++r) {
       reused.push_back(planner->plan(cloud.points, o).seconds.total * 1e3);
-      last = plan(cloud.points, o);
+      last = plan_with(cloud.points, o, icub_manipulators(), swarm);
       t[0].push_back(last.seconds.sampling * 1e3);
       t[1].push_back(last.seconds.normals * 1e3);
       t[2].push_back(last.seconds.search * 1e3);

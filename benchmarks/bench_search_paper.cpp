@@ -104,6 +104,7 @@ int main(int argc, char** argv) {
       o.target_cost = c_star + tolerance;
       Dpso swarm;  // paper defaults, but like random search it keeps going (new epochs) until c* or the cap
       swarm.parameters.run_until_deadline = true;
+      swarm.parameters.stagnation_iterations = 400;  // the epoch length this benchmark was written with
       const SearchResult a = swarm.run(contacts, objective, o);
       const bool a_ok = a.found() && a.best[0].evaluation.cost <= c_star + tolerance;
       swarm_reached += a_ok;

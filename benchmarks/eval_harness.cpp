@@ -26,8 +26,8 @@
 // usable); --mid-range-ik-starts starts the hand IK's first pass from mid-range joints (the
 // previous default) instead of sampled configurations, --start-samples sets how many are sampled
 // (HandIkOptions::start_samples); --require-clear: the planner refuses the
-// grasps it counts as going into the object (PlanOptions::require_clear), so they count as
-// planner failures rather than penetrations. --hidden: PlanOptions::hidden_contacts (the mirrored
+// grasps it counts as going into the object (RankingOptions::require_clear), so they count as
+// planner failures rather than penetrations. --hidden: FallbackOptions::hidden_contacts (the mirrored
 // back searched too when the seen side gives no clear grasp); --point-symmetry: the view
 // completed by point reflection (PlanOptions::up zero) instead of the half turn about the
 // vertical; --budget: the plan's time budget, seconds (1); --hand-budget: each triplet's hand IK
@@ -36,24 +36,24 @@
 // passed (the most a better choice among them could reach); --random-triplets: uniformly drawn
 // feasible triplets instead of the swarm's (HarnessOptions::random_triplets; with --reserve R,
 // R + 1 per shape), to tell what the search costs choose from what the hand can take at all.
-// --normal-error: PlanOptions::normal_error (0.08 rad; 0: fragile triplets rank as robust ones);
-// --no-mirror-check, --min-possible-mirrors: PlanOptions::check_mirrors (on) and
+// --normal-error: CandidateSearchOptions::normal_error (0.08 rad; 0: fragile triplets rank as robust ones);
+// --no-mirror-check, --min-possible-mirrors: CompletionOptions::check_mirrors (on) and
 // min_possible_mirrors (0.8); --ik-starts, --min-passes, --screening-starts, --screened-keep: the
 // hand IK's HandIkOptions of those names (3, 1, 2, 2), for trying more IK effort. --trials: a
 // last table with every trial on its own line (its verdict, hidden contacts, intrusion, robust,
 // force-closure margin, time).
-// --separation: PlanOptions::keep_separation (0.02 m; 0: the plain best triplets);
-// --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (planner_arm_ik: 0.002 m,
+// --separation: CandidateSearchOptions::keep_separation (0.02 m; 0: the plain best triplets);
+// --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (ArmIkOptions: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
-// --no-joint-hand-arm, --hand-arm-rounds: PlanOptions::joint_hand_arm (on) and hand_arm_rounds (2).
-// --near-top, --near-top-band, --near-top-weight: PlanOptions::near_top_search (off; when no
+// --no-joint-hand-arm, --hand-arm-rounds: ArmStageOptions::joint_hand_arm (on) and hand_arm_rounds (2).
+// --near-top, --near-top-band, --near-top-weight: FallbackOptions::near_top_search (off; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
-// and near_top_weight (10 per metre). --max-intrusion: PlanOptions::max_intrusion (0.0005 m: a
+// and near_top_weight (10 per metre). --max-intrusion: RankingOptions::max_intrusion (0.0005 m: a
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
-// PlanOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
-// --mirror-from-seen: PlanOptions::mirror_from_plane off (mirrors of the seen points themselves
+// CompletionOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
+// --mirror-from-seen: CompletionOptions::mirror_from_plane off (mirrors of the seen points themselves
 // rather than of their neighbourhoods' fitted planes).
-// --no-defer: PlanOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
+// --no-defer: FallbackOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
 // the object run at once rather than only when no clear grasp is found). --pad-standoff:
 // HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --thorough:
 // trigrasp::thorough_options (--clearance --reserve 8 --hidden --near-top --ik-starts 6
@@ -84,10 +84,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--objects") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
     else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
-    else if (!std::strcmp(argv[i], "--require-clear")) options.plan.require_clear = true;
-    else if (!std::strcmp(argv[i], "--hidden")) options.plan.hidden_contacts = true;
+    else if (!std::strcmp(argv[i], "--require-clear")) options.plan.ranking.require_clear = true;
+    else if (!std::strcmp(argv[i], "--hidden")) options.plan.fallbacks.hidden_contacts = true;
     else if (!std::strcmp(argv[i], "--trials")) list_trials = true;
-    else if (!std::strcmp(argv[i], "--pad-fit-tolerance") && i + 1 < argc) options.plan.pad_fit_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--pad-fit-tolerance") && i + 1 < argc) {
+      const double t = std::atof(argv[++i]);
+      if (t >= 0.0) options.plan.front_end.pad_fit_tolerance = t;
+      else options.plan.front_end.pad_fit_tolerance.reset();
+    }
     else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) options.plan.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--hand-budget") && i + 1 < argc) options.plan.hand_ik.time_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--candidates")) options.judge_candidates = true;
@@ -95,32 +99,32 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--min-passes") && i + 1 < argc) options.plan.hand_ik.min_passes = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screening-starts") && i + 1 < argc) options.plan.hand_ik.screening_starts = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screened-keep") && i + 1 < argc) options.plan.hand_ik.screened_keep = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--normal-error") && i + 1 < argc) options.plan.normal_error = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-mirror-check")) options.plan.check_mirrors = false;
-    else if (!std::strcmp(argv[i], "--min-possible-mirrors") && i + 1 < argc) options.plan.min_possible_mirrors = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--normal-error") && i + 1 < argc) options.plan.search.normal_error = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-mirror-check")) options.plan.completion.check_mirrors = false;
+    else if (!std::strcmp(argv[i], "--min-possible-mirrors") && i + 1 < argc) options.plan.completion.min_possible_mirrors = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--random-triplets")) options.random_triplets = true;
-    else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up = Eigen::Vector3d::Zero();
-    else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
-    else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.area_fraction = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--arm-position-tolerance") && i + 1 < argc) options.plan.arm_ik.position_tolerance = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--arm-orientation-tolerance") && i + 1 < argc) options.plan.arm_ik.orientation_tolerance = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.joint_hand_arm = false;
-    else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.hand_arm_rounds = std::atoi(argv[++i]);
-    else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.keep_separation = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--point-symmetry")) options.plan.up.reset();
+    else if (!std::strcmp(argv[i], "--triplets") && i + 1 < argc) options.plan.search.triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--area-fraction") && i + 1 < argc) options.plan.search.area_fraction = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--arm-position-tolerance") && i + 1 < argc) options.plan.arm.ik.position_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--arm-orientation-tolerance") && i + 1 < argc) options.plan.arm.ik.orientation_tolerance = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.arm.joint_hand_arm = false;
+    else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.arm.hand_arm_rounds = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.search.keep_separation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-curvature") && i + 1 < argc)
-      options.plan.max_contact_curvature = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--near-top")) options.plan.near_top_search = true;
+      options.plan.front_end.max_contact_curvature = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near-top")) options.plan.fallbacks.near_top_search = true;
     else if (!std::strcmp(argv[i], "--pad-standoff") && i + 1 < argc)
       options.plan.hand_ik.pad_standoff = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.mirror_outset = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.completion.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mirror-from-seen"))
-      options.plan.mirror_from_plane = false;
-    else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.max_intrusion = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-defer")) options.plan.defer_intruding_reach = false;
+      options.plan.completion.mirror_from_plane = false;
+    else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.ranking.max_intrusion = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-defer")) options.plan.fallbacks.defer_intruding_reach = false;
     else if (!std::strcmp(argv[i], "--thorough")) options.plan = trigrasp::thorough_options(options.plan);
-    else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.near_top_band = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.near_top_weight = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.fallbacks.near_top_band = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.fallbacks.near_top_weight = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--start-samples") && i + 1 < argc) options.plan.hand_ik.start_samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mid-range-ik-starts")) {  // the hand IK's previous first pass
       options.plan.hand_ik.start_samples = 0;

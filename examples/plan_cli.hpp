@@ -99,49 +99,52 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
     } else if (a == "--mu") {
       o.mu = real(a, 0.0, 10.0, true);
     } else if (a == "--normal-error") {
-      o.normal_error = real(a, 0.0, 1.5);
+      o.search.normal_error = real(a, 0.0, 1.5);
     } else if (a == "--pad-standoff") {
       o.hand_ik.pad_standoff = real(a, 0.0, 0.05);
     } else if (a == "--max-curvature") {
-      o.max_contact_curvature = real(a, 0.0, 1.0);
+      o.front_end.max_contact_curvature = real(a, 0.0, 1.0);
     } else if (a == "--pad-fit-tolerance") {
-      o.pad_fit_tolerance = real(a, -1.0, 1.0);
+      if (const double t = real(a, -1.0, 1.0); t >= 0.0) o.front_end.pad_fit_tolerance = t;
+      else o.front_end.pad_fit_tolerance.reset();  // negative: no pad check
     } else if (a == "--area-fraction") {
-      o.area_fraction = real(a, 0.0, 1.0, true);
+      o.search.area_fraction = real(a, 0.0, 1.0, true);
     } else if (a == "--clearance") {
       o.hand_ik.phalanx_clearance = true;
     } else if (a == "--require-clear") {
-      o.require_clear = true;
+      o.ranking.require_clear = true;
     } else if (a == "--hidden-contacts") {
-      o.hidden_contacts = true;
+      o.fallbacks.hidden_contacts = true;
     } else if (a == "--mirror-outset") {
-      o.mirror_outset = real(a, 0.0, 0.049);
+      o.completion.mirror_outset = real(a, 0.0, 0.049);
     } else if (a == "--mirror-from-seen") {
-      o.mirror_from_plane = false;
+      o.completion.mirror_from_plane = false;
     } else if (a == "--near-top") {
-      o.near_top_search = true;
+      o.fallbacks.near_top_search = true;
     } else if (a == "--thorough") {
       o = trigrasp::thorough_options(o);
     } else if (a == "--ik-starts") {
       o.hand_ik.starts = static_cast<int>(whole(a, 1, 100));
     } else if (a == "--up") {
-      for (int k = 0; k < 3; ++k) o.up[k] = real(a, -1.0, 1.0);
-      const double n = o.up.norm();
+      Eigen::Vector3d up;
+      for (int k = 0; k < 3; ++k) up[k] = real(a, -1.0, 1.0);
+      const double n = up.norm();
       if (n > 0.0 && std::abs(n - 1.0) > 1e-3)
         throw UsageError("--up takes a unit vector or 0 0 0 (its length is " + std::to_string(n) + ")");
-      if (n > 0.0) o.up /= n;
+      if (n > 0.0) o.up = Eigen::Vector3d(up / n);
+      else o.up.reset();  // held in the air: the point reflection
     } else if (a == "--reserve") {
-      o.reserve_triplets_per_shape = static_cast<std::size_t>(whole(a, 0, 100));
+      o.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(whole(a, 0, 100));
     } else if (a == "--seed") {
       o.seed = whole(a, 0, std::numeric_limits<std::uint64_t>::max());
     } else if (a == "--budget") {
       o.time_budget = real(a, 0.0, 3600.0, true);
     } else if (a == "--leaf") {
-      o.voxel_leaf = real(a, 0.0, 1.0, true);
+      o.front_end.voxel_leaf = real(a, 0.0, 1.0, true);
     } else if (a == "--radius") {
-      o.normal_radius = real(a, 0.0, 1.0, true);
+      o.front_end.normal_radius = real(a, 0.0, 1.0, true);
     } else if (a == "--triplets") {
-      o.triplets_per_shape = static_cast<std::size_t>(whole(a, 1, 100));
+      o.search.triplets_per_shape = static_cast<std::size_t>(whole(a, 1, 100));
     } else if (a == "--threads") {
       o.threads = static_cast<unsigned>(whole(a, 0, trigrasp::detail::kMaxThreads));
     } else if (a == "--crop") {

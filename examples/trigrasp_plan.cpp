@@ -7,10 +7,10 @@
 #include <cstring>
 #include <string>
 #include <trigrasp/hand/barrett_hand.hpp>
-#include <trigrasp/io/json.hpp>
+#include <trigrasp/report/json.hpp>
 #include <trigrasp/io/output_file.hpp>
 #include <trigrasp/io/read_cloud.hpp>
-#include <trigrasp/io/svg.hpp>
+#include <trigrasp/report/svg.hpp>
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/quality.hpp>
 #include <trigrasp/sensor/single_view.hpp>
@@ -162,7 +162,7 @@ int main(int argc, char** argv) {
   }
 
   // Each grasp's Ferrari-Canny epsilon (8-edge cones, unit forces), in the JSON as "quality".
-  options.quality = [](const Triplet& t, double mu) { return grasp_wrench_space(t, mu).epsilon; };
+  options.ranking.quality = [](const Triplet& t, double mu) { return grasp_wrench_space(t, mu).epsilon; };
   PlanResult result;
   try {
     if (hand == "icub") {
@@ -227,7 +227,7 @@ int main(int argc, char** argv) {
       scene.title = title;
       scene.mu = options.mu;
       for (const auto& p : cloud) scene.cloud.push_back(options.cloud_to_root * p.cast<double>());
-      const auto sample = voxel_sample(cloud, options.voxel_leaf);
+      const auto sample = voxel_sample(cloud, options.front_end.voxel_leaf);
       for (const auto i : sample.indices) scene.sampled.push_back(options.cloud_to_root * cloud[i].cast<double>());
       if (result.found()) {
         const Grasp& g = result.best();

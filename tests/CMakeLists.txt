@@ -19,14 +19,19 @@ add_executable(trigrasp_tests
   test_search.cpp
   test_io_pcd.cpp
   test_io_ply_xyz.cpp
+  test_geometry.cpp
   test_hand.cpp
+  test_hand_ik.cpp
+  test_ik_surface.cpp
   test_urdf_input.cpp
   test_arm.cpp
-  test_pipeline.cpp
+  test_completion.cpp
+  test_planner.cpp
+  test_planner_policies.cpp
   test_eval.cpp
   test_bad_input.cpp
   test_version.cpp)
-target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
+target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp::icub_planner doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")
@@ -35,7 +40,7 @@ doctest_discover_tests(trigrasp_tests)
 # Tests on the third-party data (../shared/data): their own executable, disabled, loudly, when
 # the data folder is missing, so that a missing folder never passes for a green run.
 add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp test_data_urdf.cpp test_data_eval.cpp)
-target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf doctest::doctest
+target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp::icub_planner doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(trigrasp_data_tests PRIVATE TRIGRASP_TEST_DATA_DIR="${TRIGRASP_DATA_DIR}")
@@ -61,6 +66,12 @@ target_link_libraries(trigrasp_compile_fail_not_a_hand PRIVATE trigrasp::ik)
 add_test(NAME compile_fail.not_a_hand
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target trigrasp_compile_fail_not_a_hand)
 set_tests_properties(compile_fail.not_a_hand PROPERTIES PASS_REGULAR_EXPRESSION "this type is not a hand model")
+
+add_executable(trigrasp_compile_fail_not_a_searcher EXCLUDE_FROM_ALL compile_fail/not_a_searcher.cpp)
+target_link_libraries(trigrasp_compile_fail_not_a_searcher PRIVATE trigrasp::ik)
+add_test(NAME compile_fail.not_a_searcher
+  COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target trigrasp_compile_fail_not_a_searcher)
+set_tests_properties(compile_fail.not_a_searcher PROPERTIES PASS_REGULAR_EXPRESSION "this type is not a triplet searcher")
 
 # Install into a temporary prefix, then build and run a small consumer with find_package.
 add_test(NAME package.install_and_consume

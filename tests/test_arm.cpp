@@ -5,6 +5,7 @@
 
 #include <Eigen/SVD>
 #include <trigrasp/arm/icub_arm.hpp>
+#include <trigrasp/hand/icub_hand.hpp>
 #include <trigrasp/ik/arm_ik.hpp>
 #include <trigrasp/ik/hand_arm_ik.hpp>
 

@@ -21,7 +21,7 @@
 #include <string>
 #include <thread>
 #include <trigrasp/detail/parallel.hpp>
-#include <trigrasp/io/json.hpp>
+#include <trigrasp/report/json.hpp>
 #include <trigrasp/io/output_file.hpp>
 #include <trigrasp/io/read_cloud.hpp>
 #include <trigrasp/pipeline.hpp>
@@ -310,10 +310,10 @@ TEST_CASE(
   for (int i = 0; i < 200000; ++i) cloud.emplace_back(-0.3f + 0.2f * u(rng), u(rng), -0.05f + u(rng));
   trigrasp::PlanOptions o;
   o.viewpoint = Eigen::Vector3d::Zero();
-  o.voxel_leaf = 0.002;
-  o.normal_radius = 0.1;
+  o.front_end.voxel_leaf = 0.002;
+  o.front_end.normal_radius = 0.1;
   o.time_budget = 0.05;
-  o.front_end_points_per_second = 0.0;  // every point, as the report's million-point cloud
+  o.front_end.points_per_second.reset();  // every point, as the report's million-point cloud
   const auto t0 = std::chrono::steady_clock::now();
   const trigrasp::PlanResult r = trigrasp::plan(cloud, o);
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -446,7 +446,7 @@ TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads"
   o.threads = 1;
   o.time_budget = 60.0;                // an outer bound that is never reached
   o.hand_ik.phalanx_clearance = true;  // the slowest IK: the one a 50 ms limit cut
-  o.reserve_triplets_per_shape = 2;
+  o.fallbacks.reserve_triplets_per_shape = 2;
   const trigrasp::PlanResult idle = trigrasp::plan(view.points, o);
   REQUIRE_FALSE(idle.deadline_hit);
   std::atomic<bool> stop{false};

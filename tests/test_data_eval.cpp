@@ -64,7 +64,7 @@ TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets
     options.seeds = 1;
     options.judge_candidates = true;
     options.random_triplets = random;
-    options.plan.reserve_triplets_per_shape = 2;
+    options.plan.fallbacks.reserve_triplets_per_shape = 2;
     const auto trials = eval::evaluate_object("apple", mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
     REQUIRE(trials.size() == 1);
     const eval::Trial& t = trials.front();
@@ -98,20 +98,20 @@ TEST_CASE("complete_view on the YCB gelatin box: the mirrored contacts lie withi
     const eval::MeshDistance truth(mesh.vertices, mesh.triangles, placed);
     const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
     const sensor::View view = sensor::render_mesh(mesh.vertices, mesh.triangles, placed, camera, harness.noise, 1000 * static_cast<std::uint64_t>(k) + 1);
-    const auto sample = voxel_sample(view.points, po.voxel_leaf);
+    const auto sample = voxel_sample(view.points, po.front_end.voxel_leaf);
     const KdTree tree(view.points);
     NormalOptions no;
-    no.radius = po.normal_radius;
+    no.radius = po.front_end.normal_radius;
     no.viewpoint = camera.position;
-    no.min_neighbours = po.normal_min_neighbours;
+    no.min_neighbours = po.front_end.normal_min_neighbours;
     const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
     const auto contacts = ContactSet::from_sample(view.points, sample, normals);
     const auto completed = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
-                                                 std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.5 * po.voxel_leaf);
+                                                 std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.5 * po.front_end.voxel_leaf);
     std::vector<double> distance;
     for (const Contact& c : contacts.contacts()) {
       const Eigen::Vector3d m = completed.symmetry.mirror(c.position);
-      if (completed.depth.could_be_hidden(m, po.voxel_leaf)) distance.push_back(truth.nearest(m).distance);
+      if (completed.depth.could_be_hidden(m, po.front_end.voxel_leaf)) distance.push_back(truth.nearest(m).distance);
     }
     REQUIRE(distance.size() > 20);
     std::nth_element(distance.begin(), distance.begin() + static_cast<std::ptrdiff_t>(distance.size() / 2), distance.end());

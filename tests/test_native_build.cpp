@@ -44,10 +44,10 @@ TEST_CASE("native build: the planner plans on a sphere's single view and ranks i
   PlanOptions o;
   o.viewpoint = sensor::icub_eyes_looking_at(centre).position;
   o.mu = std::tan(0.8);
-  o.triplets_per_shape = 3;  // several grasps, so the ranking sorts
+  o.search.triplets_per_shape = 3;  // several grasps, so the ranking sorts
   o.time_budget = 30.0;
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   const PlanResult r = plan(view.points, o);
   REQUIRE(r.found());
   CHECK(r.grasps.size() > 1);

@@ -72,7 +72,11 @@ void check_triplet(const ContactSet& contacts, const ScoredTriplet& s, const Gra
   const Triplet t = contacts.triplet(s.indices);
   CHECK(is_force_closure(t, o.mu));
   CHECK(o.spacing.admits(t));
-  CHECK(s.evaluation.cost == doctest::Approx(o.size_cost(triangle_area(t)) + o.weight * o.shape_cost(t, o.mu, o.desired_shape)));
+  // Fragile (force closure only with cones wider than atan(mu) less normal_error): the penalty on top.
+  const bool robust = o.normal_error <= 0.0 || is_force_closure(t, std::tan(std::atan(o.mu) - o.normal_error));
+  CHECK(s.evaluation.robust == robust);
+  CHECK(s.evaluation.cost == doctest::Approx(o.size_cost(triangle_area(t)) + o.weight * o.shape_cost(t, o.mu, o.desired_shape) +
+                                             (robust ? 0.0 : o.fragile_penalty)));
   CHECK(s.indices[0] < s.indices[1]);
   CHECK(s.indices[1] < s.indices[2]);
 }

@@ -23,6 +23,8 @@
 #include "contact.hpp"
 #include "detail/check.hpp"
 #include "force_closure.hpp"
+#include "icub_constants.hpp"
+#include "spacing.hpp"
 
 #include <algorithm>
 #include <array>
@@ -35,8 +37,6 @@
 
 namespace trigrasp {
 
-/// Largest triangle area the iCub hand covers, m^2 (authors' implementation).
-inline constexpr double kIcubMaxTriangleArea = 0.00225;
 
 /// d(T), eq. 3. Defaults: the iCub's a_max; k1 = 1e5 m^-4 makes d(0) = 0.51, comparable to a
 /// shape mismatch of half a radian; k2 = 1e3 m^-2 makes crossing a_max cost at least 2.25.
@@ -47,6 +47,14 @@ struct HandSizeCost {
 
   double operator()(double area) const {
     return area <= a_max ? k1 * (a_max - area) * (a_max - area) : k2 * area;
+  }
+  /// This cost for a hand whose triangles should stay within `area` m^2: the planner calls it
+  /// with each hand's max_triangle_area() times CandidateSearchOptions::area_fraction. A cost
+  /// policy without this member is used as it was made.
+  HandSizeCost with_area_limit(double area) const {
+    HandSizeCost c = *this;
+    c.a_max = area;
+    return c;
   }
   void validate() const {
     detail::require_positive("HandSizeCost", "a_max", a_max);
@@ -79,40 +87,6 @@ struct HandShapeCost {
   }
 };
 
-/// The hand's finger-spacing limits on a triplet. Defaults: the iCub hand (authors' numbers).
-struct SpacingLimits {
-  double min_pair = 0.01;            ///< metres: fingertips cannot be closer
-  double max_pair = 0.08;            ///< metres: the hand cannot span more
-  double closest_pair_below = 0.06;  ///< metres: at least one pair this close (inf: no such rule)
-
-  bool admits(const Triplet& t) const {
-    double closest = std::numeric_limits<double>::infinity();
-    for (const auto& [i, j] : kTripletPairs) {
-      const double d = (t[i].position - t[j].position).norm();
-      if (!(d >= min_pair && d <= max_pair)) return false;
-      closest = std::min(closest, d);
-    }
-    return closest < closest_pair_below;
-  }
-  /// How far (metres, summed over the rules) a triplet is outside the limits; 0 when admitted.
-  double violation(const Triplet& t) const {
-    double v = 0.0, closest = std::numeric_limits<double>::infinity();
-    for (const auto& [i, j] : kTripletPairs) {
-      const double d = (t[i].position - t[j].position).norm();
-      v += std::max(0.0, d - max_pair) + std::max(0.0, min_pair - d);
-      closest = std::min(closest, d);
-    }
-    return v + (closest < closest_pair_below ? 0.0 : closest - closest_pair_below + 1e-6);
-  }
-  void validate() const {
-    detail::require_non_negative("SpacingLimits", "min_pair", min_pair);
-    detail::require_positive("SpacingLimits", "max_pair", max_pair);
-    if (!(min_pair < max_pair)) detail::throw_invalid("SpacingLimits", "min_pair", min_pair, "must be below max_pair");
-    if (!(closest_pair_below > min_pair)) {
-      detail::throw_invalid("SpacingLimits", "closest_pair_below", closest_pair_below, "must exceed min_pair");
-    }
-  }
-};
 
 template <class P>
 concept SizeCostPolicy = requires(const P& p, double area) {
@@ -127,7 +101,7 @@ concept ShapeCostPolicy = requires(const P& p, const Triplet& t, double mu, int 
 /// shape_weight, plus `weight` per metre that the contacts' mean height (along `up`, unit, in the
 /// contacts' frame) lies below `top - band`. A hand that takes an object near its top comes from above and keeps
 /// clear of what lies below and behind, which a single view does not show
-/// (PlanOptions::near_top_search). Units: metres; `weight` is in cost per metre (s is in radians).
+/// (FallbackOptions::near_top_search). Units: metres; `weight` is in cost per metre (s is in radians).
 template <ShapeCostPolicy ShapeCost = HandShapeCost>
 struct NearTopPreference {
   ShapeCost shape{};
@@ -187,7 +161,7 @@ struct GraspObjective {
   /// is fragile: it stays a candidate, so that an object with no robust triplet is still
   /// grasped, but its cost gains `fragile_penalty`, which puts it after the robust ones.
   /// 0: no such test.
-  double normal_error = 0.0;
+  double normal_error = 0.08;
   double fragile_penalty = 10.0;  ///< added to a fragile triplet's cost (>= 0): it ranks after the robust ones while d + w s stays below this
 
   /// Throws std::invalid_argument naming the first bad parameter.
@@ -238,5 +212,18 @@ struct GraspObjective {
     return std::max(0.0, -force_closure_margin(t, mu, 1e-3));
   }
 };
+
+/// The grasp objective of the search for a hand (any HandModel, trigrasp/hand/hand_model.hpp): its a_max and spacing, the given friction,
+/// weight and desired shape.
+template <class H>
+GraspObjective<> objective_for(const H& hand, double mu, int desired_shape, double weight = 1.0) {
+  GraspObjective<> o;
+  o.mu = mu;
+  o.weight = weight;
+  o.desired_shape = desired_shape;
+  o.size_cost.a_max = hand.max_triangle_area();
+  o.spacing = hand.spacing();
+  return o;
+}
 
 }  // namespace trigrasp

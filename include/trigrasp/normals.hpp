@@ -25,6 +25,7 @@
 #include "cloud/kdtree.hpp"
 #include "detail/check.hpp"
 #include "detail/parallel.hpp"
+#include "icub_constants.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
@@ -37,9 +38,6 @@
 
 namespace trigrasp {
 
-/// Contact radius of the iCub fingertip pad (about 13 mm wide), metres: the paper's
-/// "fingertip-sized" neighbourhood for normals.
-inline constexpr double kIcubFingertipRadius = 0.0065;
 
 /// Where the covariance of a neighbourhood is centred.
 enum class CovarianceCentre : std::uint8_t {

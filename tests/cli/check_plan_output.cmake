@@ -1,5 +1,5 @@
 # Runs trigrasp-plan on the embedded default object and checks its outputs: the JSON against the
-# schema documented in include/trigrasp/io/json.hpp (every key, its type, array lengths), and the
+# schema documented in include/trigrasp/report/json.hpp (every key, its type, array lengths), and the
 # SVG for content. Parsed with CMake's own JSON reader, independent of the writer.
 execute_process(COMMAND ${PLANNER} --json ${WORK}/plan.json --svg ${WORK}/plan.svg RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 if(NOT rc EQUAL 0)

@@ -1,5 +1,5 @@
 // Must not compile: the build of this file is a ctest whose output must carry the message.
-#include <trigrasp/trigrasp.hpp>
+#include <trigrasp/core.hpp>
 
 struct MyPoint {
   double position[3];

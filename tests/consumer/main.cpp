@@ -3,7 +3,7 @@
 #include <trigrasp/ik/hand_ik.hpp>
 #include <trigrasp/io/pcd.hpp>
 #include <trigrasp/quality.hpp>
-#include <trigrasp/trigrasp.hpp>
+#include <trigrasp/core.hpp>
 
 #include <cmath>
 #include <cstdio>

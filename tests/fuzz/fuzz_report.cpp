@@ -14,8 +14,8 @@
 #include <limits>
 #include <string>
 #include <string_view>
-#include <trigrasp/io/json.hpp>
-#include <trigrasp/io/svg.hpp>
+#include <trigrasp/report/json.hpp>
+#include <trigrasp/report/svg.hpp>
 #include <vector>
 
 namespace {

@@ -9,6 +9,7 @@
 #pragma once
 
 #include "../detail/check.hpp"
+#include "../detail/zero_or_empty.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

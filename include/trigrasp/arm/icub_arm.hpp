@@ -19,8 +19,8 @@
 // 10 mm (mean 7 mm) rather than the reference's 6 mm (tests/test_data_urdf.cpp).
 #pragma once
 
-#include "../hand/hand_model.hpp"
-#include "../hand/icub_hand.hpp"
+#include "../kinematics/dh.hpp"
+#include "../kinematics/side.hpp"
 #include "arm_model.hpp"
 
 #include <numbers>
@@ -35,32 +35,36 @@ enum class IcubArmVersion : std::uint8_t {
   V2_5,  ///< the iCubGazeboV2_5 URDF of robotology/icub-models (see the header comment)
 };
 
-template <Side S = Side::Right, IcubArmVersion V = IcubArmVersion::V1>
-class IcubArm {
+/// The iCub arm of either side, the side chosen at construction: one type for both arms, so
+/// that a planner with both compiles its arm machinery once. IcubArm<Side> below is the same arm
+/// with its side in the type.
+template <IcubArmVersion V = IcubArmVersion::V1>
+class BasicIcubArm {
  public:
   static constexpr int kJoints = 10;
   using Joints = Eigen::Matrix<double, kJoints, 1>;
 
-  explicit IcubArm(bool with_cable_constraints = true) : cables_(with_cable_constraints) {
+  explicit BasicIcubArm(Side side, bool with_cable_constraints = true) : side_(side), cables_(with_cable_constraints) {
+    const bool right = side == Side::Right;
     constexpr double pi = std::numbers::pi, deg = pi / 180.0;
     const double d7 = V == IcubArmVersion::V1 ? 0.1373 : 0.1413;
     const double d9 = V == IcubArmVersion::V2 ? 0.02598 : 0.016;
     if constexpr (V == IcubArmVersion::V2_5) {
       // Fitted to the URDF (header comment); the left arm mirrors the right as in iKin, with
       // the URDF's 0.3 mm wrist offset (row 8) on the left only.
-      constexpr double sign = S == Side::Right ? 1.0 : -1.0;
+      const double sign = right ? 1.0 : -1.0;
       links_ = {{{0.032, 0, pi / 2, 0},
                  {0, -0.0054975, pi / 2, -pi / 2},
                  {-sign * 0.0233647, -0.1428, sign * pi / 2, -sign * 105 * deg},
                  {0, -sign * 0.1069891, sign * pi / 2, -sign * pi / 2},
                  {0, 0, -sign * pi / 2, -pi / 2},
-                 {-sign * 0.015, -sign * 0.15906, -pi / 2, S == Side::Right ? -105 * deg : 75 * deg},
+                 {-sign * 0.015, -sign * 0.15906, -pi / 2, right ? -105 * deg : 75 * deg},
                  {sign * 0.015, 0, pi / 2, 0},
                  {-sign * 7e-6, -sign * 0.1423, pi / 2, -pi / 2},
-                 {0, S == Side::Right ? 0.0 : -0.0003, pi / 2, pi / 2},
-                 {0.059234, sign * 0.0250567, 0, S == Side::Right ? pi : 0.0}}};
+                 {0, right ? 0.0 : -0.0003, pi / 2, pi / 2},
+                 {0.059234, sign * 0.0250567, 0, right ? pi : 0.0}}};
       tool_.translation() << 0, 0.0016948, 0;
-    } else if constexpr (S == Side::Right) {
+    } else if (right) {
       links_ = {{{0.032, 0, pi / 2, 0},
                  {0, -0.0055, pi / 2, -pi / 2},
                  {-0.0233647, -0.1433, pi / 2, -105 * deg},
@@ -103,7 +107,9 @@ class IcubArm {
                                     : V == IcubArmVersion::V1_7 ? "-v1.7"
                                     : V == IcubArmVersion::V2   ? "-v2"
                                                                 : "-v2.5";
-    return std::string("icub-arm-") + to_string(S) + version;
+    return std::string("icub-arm-") + to_string(side_) + version;
+  }
+  Side side() const { return side_;
   }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
@@ -169,7 +175,18 @@ class IcubArm {
   Eigen::Isometry3d base_ = Eigen::Isometry3d::Identity();
   Eigen::Isometry3d tool_ = Eigen::Isometry3d::Identity();  ///< iKin's HN: last DH frame to the hand frame
   Joints lower_, upper_, rest_;
+  Side side_;
   bool cables_;
+};
+
+/// The iCub arm of side S. Default-constructible without `explicit`, so that `{}` makes one in
+/// a Manipulator's aggregate initialisation.
+template <Side S = Side::Right, IcubArmVersion V = IcubArmVersion::V1>
+class IcubArm : public BasicIcubArm<V> {
+ public:
+  static constexpr Side kSide = S;
+  IcubArm() : BasicIcubArm<V>(S) {}
+  explicit IcubArm(bool with_cable_constraints) : BasicIcubArm<V>(S, with_cable_constraints) {}
 };
 
 using IcubRightArm = IcubArm<Side::Right>;

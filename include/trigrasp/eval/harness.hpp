@@ -9,7 +9,7 @@
 // Frames: root (x backwards, y right, z up); metres, radians, seconds.
 #pragma once
 
-#include "../pipeline.hpp"
+#include "../planner/planner.hpp"
 #include "../search/search.hpp"
 #include "../sensor/mesh_view.hpp"
 #include "mesh_judge.hpp"
@@ -73,7 +73,7 @@ struct Trial {
   double seconds = 0.0;            ///< plan() wall clock
   /// metres: how deep the chosen grasp's palm and phalanges go into the planner's own model of
   /// the object (Grasp::intrusion: the ellipsoid, or with phalanx clearance the completed
-  /// surface; within PlanOptions::max_intrusion the planner counts the grasp clear).
+  /// surface; within RankingOptions::max_intrusion the planner counts the grasp clear).
   double planner_intrusion = 0.0;
   bool planner_clear = true;       ///< the planner counted the chosen grasp clear
   bool planner_robust = true;      ///< the planner counted the chosen grasp robust (Grasp::robust: force closure with its normals off by normal_error)
@@ -172,7 +172,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       po.viewpoint = camera.position;
       po.mu = options.mu;
       po.seed = t.seed;
-      if (options.random_triplets) po.search_fraction = 0.1;
+      if (options.random_triplets) po.search.search_fraction = 0.1;
       const auto t0 = std::chrono::steady_clock::now();
       PlanResult r;
       if (view.points.size() >= 3) {
@@ -202,7 +202,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       }
       JudgeOptions jo = options.judge;
       jo.mu = options.mu;
-      jo.arm = po.arm_ik;
+      jo.arm = po.arm.ik;
       detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
       // The best grasp, r.grasps' first, is judged already.

@@ -23,7 +23,7 @@
 #pragma once
 
 #include "../force_closure.hpp"
-#include "../pipeline.hpp"
+#include "../planner/planner.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>

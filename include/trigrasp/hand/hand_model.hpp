@@ -14,7 +14,9 @@
 // frame, `r_hand_dh_frame` in the URDF); metres and radians throughout.
 #pragma once
 
-#include "../costs.hpp"
+#include "../detail/zero_or_empty.hpp"
+#include "../kinematics/dh.hpp"
+#include "../spacing.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -26,15 +28,6 @@
 #include <vector>
 
 namespace trigrasp {
-
-namespace detail {
-/// Zero for fixed sizes; empty (sized later) for Eigen::Dynamic.
-template <int Rows, int Cols>
-Eigen::Matrix<double, Rows, Cols> zero_or_empty() {
-  if constexpr (Rows == Eigen::Dynamic || Cols == Eigen::Dynamic) return {};
-  else return Eigen::Matrix<double, Rows, Cols>::Zero();
-}
-}  // namespace detail
 
 /// One fingertip in the palm frame: the pad centre, the unit direction the pad pushes along
 /// (z_i in the paper), and their derivatives with respect to the N actuated joints.
@@ -108,18 +101,6 @@ constexpr void require_hand_model() {
                 "See trigrasp/hand/icub_hand.hpp for a complete example.");
 }
 
-/// The grasp objective of the search for a hand: its a_max and spacing, the given friction,
-/// weight and desired shape.
-template <class H>
-GraspObjective<> objective_for(const H& hand, double mu, int desired_shape, double weight = 1.0) {
-  GraspObjective<> o;
-  o.mu = mu;
-  o.weight = weight;
-  o.desired_shape = desired_shape;
-  o.size_cost.a_max = hand.max_triangle_area();
-  o.spacing = hand.spacing();
-  return o;
-}
 
 /// The shapes (0..3) a hand can realise, in order.
 template <class H>
@@ -133,18 +114,6 @@ std::vector<int> realisable_shapes(const H& hand) {
 
 // ---- a serial finger in standard Denavit-Hartenberg form, with linear joint coupling ----------
 
-/// One standard DH link: T = Rz(theta) Tz(d) Tx(a) Rx(alpha), theta = offset + coupling . q.
-struct DhLink {
-  double a = 0.0, d = 0.0, alpha = 0.0, offset = 0.0;
-};
-
-inline Eigen::Isometry3d dh_transform(const DhLink& l, double theta) {
-  const double ct = std::cos(theta), st = std::sin(theta), ca = std::cos(l.alpha), sa = std::sin(l.alpha);
-  Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
-  t.linear() << ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca;
-  t.translation() << l.a * ct, l.a * st, l.d;
-  return t;
-}
 
 /// A finger: base transform (palm to the first joint's frame), up to kMaxLinks DH links whose
 /// angles are offset + coupling row . q (q the hand's N actuated joints), and the pad in the last

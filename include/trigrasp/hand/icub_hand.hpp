@@ -13,7 +13,8 @@
 // Numbers: ../shared/reference/robot-kinematics.md (robotology/icub-main, BSD-3).
 #pragma once
 
-#include "../normals.hpp"
+#include "../icub_constants.hpp"
+#include "../kinematics/side.hpp"
 #include "hand_model.hpp"
 
 #include <Eigen/SVD>
@@ -22,31 +23,30 @@
 
 namespace trigrasp {
 
-enum class Side : std::uint8_t { Right, Left };
-
-inline const char* to_string(Side s) { return s == Side::Right ? "right" : "left"; }
 
 /// Which iCub hand: iKin's 2014 hand (the reference kinematics; the paper's robot), or the hand
 /// of the iCub 2.5 URDF in ../shared/data/urdf (the same chains, lengths and bases fitted to it;
 /// iKin's hand is 2 mm from it on average, 4.7 mm at worst).
 enum class IcubHandVersion : std::uint8_t { Ikin, V2_5 };
 
-template <Side S = Side::Right, IcubHandVersion V = IcubHandVersion::Ikin>
-class IcubHand {
+/// The iCub hand of either side, the side chosen at construction: one type for both hands, so
+/// that a planner with the right and the left hand compiles its hand machinery once.
+/// IcubHand<Side> below is the same hand with its side in the type.
+template <IcubHandVersion V = IcubHandVersion::Ikin>
+class BasicIcubHand {
  public:
   static constexpr int kActuatedJoints = 8;
   using Joints = Eigen::Matrix<double, kActuatedJoints, 1>;
-  static constexpr Side kSide = S;
   static constexpr IcubHandVersion kVersion = V;
 
-  IcubHand() {
+  explicit BasicIcubHand(Side side) : side_(side) {
     constexpr double pi = std::numbers::pi;
-    const double sgn = S == Side::Right ? 1.0 : -1.0;
+    const double sgn = side == Side::Right ? 1.0 : -1.0;
     // Thumb.
     Eigen::Matrix4d h;
     h << 0.478469, 0.063689, -0.875792, -0.024029759, -0.878095, 0.039246, -0.476873, -0.01193433, 0.004, 0.997198,
         0.074703, -0.00168926, 0, 0, 0, 1;
-    if (S == Side::Left) negate(h, {{2, 1}, {0, 2}, {1, 2}, {2, 3}});
+    if (side == Side::Left) negate(h, {{2, 1}, {0, 2}, {1, 2}, {2, 3}});
     fingers_[0].base = as_isometry(h);
     fingers_[0].add_link({0.0, 0.0, -sgn * pi / 2, 0.0}, {{0, 1.0}});
     fingers_[0].add_link({0.021, sgn * 0.0056, 0.0, 0.0});
@@ -56,7 +56,7 @@ class IcubHand {
     // Index.
     h << 0.898138, 0.439714, 0, 0.00245549, -0.43804, 0.89472, 0.087156, -0.025320433, 0.038324, -0.078278, 0.996195,
         -0.010973325, 0, 0, 0, 1;
-    if (S == Side::Left) negate(h, {{2, 0}, {2, 1}, {1, 2}, {2, 3}});
+    if (side == Side::Left) negate(h, {{2, 0}, {2, 1}, {1, 2}, {2, 3}});
     fingers_[1].base = as_isometry(h);
     fingers_[1].add_link({0.0148, 0.0, sgn * pi / 2, 0.0}, {{3, 1.0}});
     fingers_[1].add_link({0.0259, 0.0, 0.0, 0.0}, {{4, 1.0}});
@@ -64,7 +64,7 @@ class IcubHand {
     fingers_[1].add_link({0.0168, 0.0, -pi / 2, 0.0}, {{5, 0.5}});
     // Middle.
     h << 1, 0, 0, 0.0178, 0, 0, -1, -0.00830233, 0, 1, 0, -0.0118, 0, 0, 0, 1;
-    if (S == Side::Left) negate(h, {{2, 1}, {1, 2}, {2, 3}});
+    if (side == Side::Left) negate(h, {{2, 1}, {1, 2}, {2, 3}});
     fingers_[2].base = as_isometry(h);
     fingers_[2].add_link({0.0285, 0.0, 0.0, 0.0}, {{6, 1.0}});
     fingers_[2].add_link({0.024, 0.0, 0.0, 0.0}, {{7, 0.5}});
@@ -79,7 +79,8 @@ class IcubHand {
     upper_ << 90 * deg, 90 * deg, 180 * deg, 20 * deg, 90 * deg, 180 * deg, 90 * deg, 180 * deg;
   }
 
-  std::string name() const { return std::string(V == IcubHandVersion::V2_5 ? "icub-v2.5-" : "icub-") + to_string(S); }
+  std::string name() const { return std::string(V == IcubHandVersion::V2_5 ? "icub-v2.5-" : "icub-") + to_string(side_); }
+  Side side() const { return side_; }
   std::array<const char*, 3> finger_names() const { return {"thumb", "index", "middle"}; }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
@@ -157,7 +158,7 @@ class IcubHand {
       {{1, -1.77959778e-06, 0, 0.0178, 0, 0, 1, -0.008155864, -1.77959778e-06, -1, 0, 0.0116},
        {{{0.0258, 0.000146466, 0, -1.77959491e-06}, {0.024, 0.000146466, 0, 0}, {0.0168, 0.000146466, -1.57079633, 0}}},
        {0, -0.000146466, 0}}}};
-    const auto& fit = S == Side::Right ? kRight : kLeft;
+    const auto& fit = side_ == Side::Right ? kRight : kLeft;
     for (std::size_t f = 0; f < 3; ++f) {
       Eigen::Matrix4d h = Eigen::Matrix4d::Identity();
       for (int r = 0; r < 3; ++r)
@@ -180,8 +181,17 @@ class IcubHand {
     for (const auto& [r, c] : entries) h(r, c) = -h(r, c);
   }
 
+  Side side_;
   std::array<DhFinger<kActuatedJoints>, 3> fingers_{};
   Joints lower_, upper_;
+};
+
+/// The iCub hand of side S (iKin's 2014 kinematics, or the iCub 2.5 URDF's with V2_5).
+template <Side S = Side::Right, IcubHandVersion V = IcubHandVersion::Ikin>
+class IcubHand : public BasicIcubHand<V> {
+ public:
+  static constexpr Side kSide = S;
+  IcubHand() : BasicIcubHand<V>(S) {}
 };
 
 using IcubRightHand = IcubHand<Side::Right>;

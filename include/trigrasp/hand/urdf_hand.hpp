@@ -13,6 +13,7 @@
 // a coupling to a joint that is itself coupled) throw std::invalid_argument naming what is wrong.
 #pragma once
 
+#include "../icub_constants.hpp"
 #include "hand_model.hpp"
 
 #include <urdf_parser/urdf_parser.h>

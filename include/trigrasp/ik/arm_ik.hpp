@@ -5,21 +5,34 @@
 // analytic gradients: minimise |p(q) - p*|^2 + (orientation_weight) |Log(R(q) R*^T)|^2 (+ a small
 // pull toward the rest posture, which makes the redundant problem well posed), within the joint
 // limits and the arm's linear constraints A q <= b. Reachable when the position error is at most
-// `position_tolerance` (0.01 m) and the orientation error (angle) at most `orientation_tolerance`
-// (0.05 rad), the authors' numbers. Manipulability sqrt(det(J J^T)) at the solution, optionally
+// `position_tolerance` (2 mm) and the orientation error (angle) at most `orientation_tolerance`
+// (0.01 rad; the authors used 10 mm and 0.05 rad). Manipulability sqrt(det(J J^T)) at the solution, optionally
 // times the joint-limit factor (method-notes.md). Link trigrasp::ik.
 #pragma once
 
 #include "../arm/arm_model.hpp"
 #include "../random.hpp"
-#include "hand_ik.hpp"
+#include "../kinematics/so3.hpp"
+#include "nlopt_handle.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
 
 namespace trigrasp {
 
 struct ArmIkOptions {
-  double position_tolerance = 0.01;     ///< metres
-  double orientation_tolerance = 0.05;  ///< radians
-  double orientation_weight = 0.04;     ///< m^2 per rad^2: (0.01 m / 0.05 rad)^2 weighs the two tolerances alike
+  /// Metres and radians of reach. The arm places the hand: a palm a few millimetres from the
+  /// planned pose moves the pads off their contacts by more than the hand IK's 1 mm, so a pose
+  /// the arm only nearly reaches goes to the planner's hand-arm rounds instead.
+  double position_tolerance = 0.002;
+  double orientation_tolerance = 0.01;
+  double orientation_weight = 0.04;     ///< m^2 per rad^2: (0.002 m / 0.01 rad)^2 weighs the two tolerances alike
   double rest_weight = 1e-6;            ///< m^2 per rad^2: pull toward rest()
   int starts = 3;                       ///< rest posture, then random postures, until reachable
   int max_evaluations = 300;
@@ -57,19 +70,6 @@ struct ArmIkSolution {
 };
 
 namespace detail {
-
-inline Eigen::Vector3d so3_log(const Eigen::Matrix3d& r) {
-  const Eigen::AngleAxisd aa(r);
-  return aa.angle() * aa.axis();
-}
-/// Inverse of the left Jacobian of SO(3): d Log(R) = Jl^{-1}(Log R) * (world-frame rotation).
-inline Eigen::Matrix3d so3_left_jacobian_inverse(const Eigen::Vector3d& phi) {
-  const double t = phi.norm();
-  const Eigen::Matrix3d k = skew(phi);
-  if (t < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * k + k * k / 12.0;
-  const double c = 1.0 / (t * t) - (1.0 + std::cos(t)) / (2.0 * t * std::sin(t));
-  return Eigen::Matrix3d::Identity() - 0.5 * k + c * k * k;
-}
 
 template <class A>
 struct ArmIkProblem {

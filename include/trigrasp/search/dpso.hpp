@@ -42,7 +42,7 @@ struct DpsoParameters {
   double c1 = 0.3;             ///< pull toward the particle's best
   double c2 = 0.3;             ///< pull toward the swarm's best
   double max_velocity = 0.3;   ///< metres per coordinate per iteration
-  std::size_t stagnation_iterations = 400;  ///< stop when g* has not improved for this many
+  std::size_t stagnation_iterations = 150;  ///< stop when g* has not improved for this many (the hand and arm IK need the time)
   std::size_t restart_iterations = 30;      ///< re-scatter the swarm (keeping g*) after this many without improvement
   double collapse_radius = 1e-3;            ///< metres: restart when every particle is this close to g*
   std::size_t polish_neighbours = 24;       ///< local search around each new g* (0: off)

@@ -9,7 +9,7 @@
 
 #include "../detail/utf8.hpp"
 #include "../hand/hand_model.hpp"
-#include "../pipeline.hpp"
+#include "../planner/result.hpp"
 
 #include <Eigen/Geometry>
 

@@ -101,8 +101,8 @@ void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOpt
   CHECK((a.array() >= arm.lower_limits().array() - 1e-9).all());
   CHECK((a.array() <= arm.upper_limits().array() + 1e-9).all());
   const Eigen::Isometry3d reached = arm.end_effector(a);
-  CHECK((reached.translation() - g.palm_in_root.translation()).norm() <= o.arm_ik.position_tolerance + 1e-9);
-  CHECK(Eigen::AngleAxisd(reached.linear() * g.palm_in_root.linear().transpose()).angle() <= o.arm_ik.orientation_tolerance + 1e-9);
+  CHECK((reached.translation() - g.palm_in_root.translation()).norm() <= o.arm.ik.position_tolerance + 1e-9);
+  CHECK(Eigen::AngleAxisd(reached.linear() * g.palm_in_root.linear().transpose()).angle() <= o.arm.ik.orientation_tolerance + 1e-9);
   CHECK(g.manipulability > 0.0);
 }
 
@@ -117,7 +117,7 @@ void for_each_round_view_with_clearance(F&& f) {
       PlanOptions o = options_for(scene, place);
       o.time_budget = 30.0;  // no deadline may decide anything here
       o.hand_ik.time_budget = 30.0;
-      o.arm_ik.time_budget = 30.0;
+      o.arm.ik.time_budget = 30.0;
       o.hand_ik.phalanx_clearance = true;  // "clear" measured from the completed surface
       f(scene, view_of(scene.shape, place), o);
     }
@@ -157,7 +157,7 @@ int fallback_leaves_clear_plans_unchanged(TurnOn turn_on, bool robust_too) {
     PlanOptions so = options_for(sphere, place);
     so.time_budget = 30.0;
     so.hand_ik.time_budget = 30.0;
-    so.arm_ik.time_budget = 30.0;
+    so.arm.ik.time_budget = 30.0;
     so.hand_ik.phalanx_clearance = true;
     const PlanResult plain = plan(sphere_view.points, so);
     if (!plain.found() || !plain.best().clear || (robust_too && !plain.best().robust)) continue;
@@ -215,7 +215,7 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
     PlanOptions o = thorough ? thorough_options(options_for(scene)) : options_for(scene);
     o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
     o.hand_ik.time_budget = 30.0;
-    o.arm_ik.time_budget = 30.0;
+    o.arm.ik.time_budget = 30.0;
     o.threads = 1;
     const PlanResult one = plan(view.points, o);
     REQUIRE(one.found());
@@ -245,7 +245,7 @@ TEST_CASE("planner: made once, it gives what plan gives, cloud after cloud, on t
     PlanOptions o = options_for(scene);
     o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
     o.hand_ik.time_budget = 30.0;
-    o.arm_ik.time_budget = 30.0;
+    o.arm.ik.time_budget = 30.0;
     options.push_back(o);
     expected.push_back(plan(views.back().points, o));  // a Planner made for the call
   }
@@ -287,12 +287,12 @@ TEST_CASE("plan: a dense cloud is read every k-th point, by a rule of the option
   PlanOptions o = options_for(scene);
   o.time_budget = 30.0;  // no deadline here: the rule alone decides the thinning
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
-  o.front_end_points_per_second = 1000.0;
-  const std::size_t allowed = std::max<std::size_t>(o.min_front_end_points, 30000);
+  o.arm.ik.time_budget = 30.0;
+  o.front_end.points_per_second = 1000.0;
+  const std::size_t allowed = std::max<std::size_t>(o.front_end.min_points, 30000);
   const std::size_t step = (view.points.size() + allowed - 1) / allowed;
-  CHECK(o.thinning_step(view.points.size()) == step);
-  CHECK(o.thinning_step(allowed) == 1);
+  CHECK(o.front_end.thinning_step(view.points.size(), o.time_budget) == step);
+  CHECK(o.front_end.thinning_step(allowed, o.time_budget) == 1);
   const PlanResult r = plan(view.points, o);
   CHECK(r.thinning_step == step);
   CHECK(r.cloud_points == view.points.size());
@@ -307,8 +307,8 @@ TEST_CASE("plan: a dense cloud is read every k-th point, by a rule of the option
   // The same call again gives the same grasp: nothing depends on timing.
   CHECK(same_grasp(plan(view.points, o).best(), g));
   // Thinning off reads every point.
-  o.front_end_points_per_second = 0.0;
-  CHECK(o.thinning_step(view.points.size()) == 1);
+  o.front_end.points_per_second.reset();
+  CHECK(o.front_end.thinning_step(view.points.size(), o.time_budget) == 1);
 }
 
 TEST_CASE("plan: a cloud in the camera frame, with the camera's pose, plans in the root frame") {
@@ -359,25 +359,25 @@ TEST_CASE("plan: require_clear refuses the grasps that go into the object, and s
   const Scene sphere = sphere_at(kObject);
   const auto view = view_of(sphere.shape);
   PlanOptions o = options_for(sphere);
-  o.triplets_per_shape = 2;
-  o.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
+  o.search.triplets_per_shape = 2;
+  o.fallbacks.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
   o.time_budget = 30.0;  // generous: sanitizer builds are slow, and the verdicts must not hang on time
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   SUBCASE("the sphere's best grasp is clear: require_clear changes nothing") {
     const PlanResult free = plan(view.points, o);
-    o.require_clear = true;
+    o.ranking.require_clear = true;
     const PlanResult strict = plan(view.points, o);
     REQUIRE(free.found());
     REQUIRE(strict.found());
     CHECK(free.best().clear);
-    CHECK(free.best().intrusion <= o.max_intrusion);
+    CHECK(free.best().intrusion <= o.ranking.max_intrusion);
     CHECK(same_grasp(free.best(), strict.best()));
   }
   SUBCASE("nothing counts as clear (max_intrusion -1 m): no grasp, with the shallowest in the reason") {
-    o.max_intrusion = -1.0;
+    o.ranking.max_intrusion = -1.0;
     const PlanResult free = plan(view.points, o);
-    o.require_clear = true;
+    o.ranking.require_clear = true;
     const PlanResult strict = plan(view.points, o);
     REQUIRE(free.found());  // without require_clear the shallowest intruding grasp is returned
     CHECK_FALSE(free.best().clear);
@@ -425,7 +425,7 @@ TEST_CASE("plan: degenerate clouds are a clear empty result, never a crash or a 
   // own per-triplet budgets assume): the whole plan, the hand IK and the arm IK get 30 s.
   so.time_budget = 30.0;
   so.hand_ik.time_budget = 30.0;
-  so.arm_ik.time_budget = 30.0;
+  so.arm.ik.time_budget = 30.0;
   const PlanResult clean = plan(view.points, so), with_bad = plan(dirty, so);
   CHECK(with_bad.cloud_points == dirty.size());
   CHECK(with_bad.finite_points == view.points.size());
@@ -451,15 +451,15 @@ TEST_CASE("plan: bad input is an error before any work") {
     return o;
   };
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.mu = 0.0; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.voxel_leaf = -0.01; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.front_end.voxel_leaf = -0.01; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.time_budget = 0.0; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.shapes = {4}; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 0.0; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.pad_fit_tolerance = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.keep_separation = -0.01; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.keep_separation = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.area_fraction = 1.5; })), std::invalid_argument);
-  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.normal_radius = std::nan(""); })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.search.shapes = {4}; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.search.area_fraction = 0.0; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.front_end.pad_fit_tolerance = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.search.keep_separation = -0.01; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.search.keep_separation = std::numeric_limits<double>::quiet_NaN(); })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.search.area_fraction = 1.5; })), std::invalid_argument);
+  CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.front_end.normal_radius = std::nan(""); })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.cloud_to_root.linear() *= 2.0; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.hand_ik.starts = 0; })), std::invalid_argument);
   CHECK_THROWS_AS(plan(view.points, with([](PlanOptions& o) { o.up = Eigen::Vector3d(0, 0, 2); })), std::invalid_argument);
@@ -484,7 +484,7 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
     const sensor::View view = view_of(scene.shape);
     for (const double max_intrusion : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
       PlanOptions o = options_for(scene);
-      o.max_intrusion = max_intrusion;
+      o.ranking.max_intrusion = max_intrusion;
       const PlanResult r = plan(view.points, o);
       REQUIRE(r.found());
       std::size_t usable = 0;
@@ -494,7 +494,7 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
         // Robust grasps (force closure with cones narrowed by normal_error, the exact test) first,
         // then the fragile; within each, by cost, the first the most manipulable of its band.
         for (std::size_t k = 0; k < usable; ++k) {
-          CHECK(r.grasps[k].robust == is_force_closure(r.grasps[k].contacts, std::tan(std::atan(o.mu) - o.normal_error)));
+          CHECK(r.grasps[k].robust == is_force_closure(r.grasps[k].contacts, std::tan(std::atan(o.mu) - o.search.normal_error)));
         }
         std::size_t robust = 0;
         while (robust < usable && r.grasps[robust].robust) ++robust;
@@ -504,10 +504,10 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
         for (std::size_t k = 0; k < group_end; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
         for (std::size_t k = 0; k < group_end; ++k) {
           const Grasp& g = r.grasps[k];
-          if (g.hand_ik_cost <= cheapest + o.cost_tie) CHECK(r.grasps[0].manipulability >= g.manipulability);  // the band's best first
-          if (k + 1 < group_end && g.hand_ik_cost > cheapest + o.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
+          if (g.hand_ik_cost <= cheapest + o.ranking.cost_tie) CHECK(r.grasps[0].manipulability >= g.manipulability);  // the band's best first
+          if (k + 1 < group_end && g.hand_ik_cost > cheapest + o.ranking.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
         }
-        CHECK(r.grasps[0].hand_ik_cost <= cheapest + o.cost_tie);
+        CHECK(r.grasps[0].hand_ik_cost <= cheapest + o.ranking.cost_tie);
         for (std::size_t k = robust; robust > 0 && k + 1 < usable; ++k) CHECK(r.grasps[k].hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
       } else {
         for (std::size_t k = 0; k + 1 < usable; ++k) CHECK(r.grasps[k].intrusion <= r.grasps[k + 1].intrusion);
@@ -543,13 +543,13 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
       const auto view = view_of(scene.shape, place);
       PlanOptions o = options_for(scene, place);
       o.hand_ik.phalanx_clearance = true;
-      o.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
+      o.fallbacks.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
       o.time_budget = 30.0;  // no deadline may decide anything here (a sanitizer build is 10x slower)
       o.hand_ik.time_budget = 30.0;
-      o.arm_ik.time_budget = 30.0;
+      o.arm.ik.time_budget = 30.0;
       const PlanResult r = plan(view.points, o);
       for (const auto& g : r.grasps) {
-        if (!g.usable() || g.intrusion > o.max_intrusion) continue;
+        if (!g.usable() || g.intrusion > o.ranking.max_intrusion) continue;
         ++clear;
         deepest = std::max(deepest, deepest_capsule_point(g, signed_distance));
       }
@@ -565,10 +565,10 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   int used = 0, unused = 0;
   for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
     const PlanResult first = plan(view.points, o);
-    o.reserve_triplets_per_shape = 2;
+    o.fallbacks.reserve_triplets_per_shape = 2;
     const PlanResult with_reserve = plan(view.points, o);
     const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(),
-                                         [&](const Grasp& g) { return g.usable() && g.intrusion <= o.max_intrusion; });
+                                         [&](const Grasp& g) { return g.usable() && g.intrusion <= o.ranking.max_intrusion; });
     CAPTURE(scene.name);
     if (clear_first) {
       // Nothing more solved: the same grasps, the same answer.
@@ -584,7 +584,7 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
         REQUIRE(with_reserve.found());
         const Grasp& a = with_reserve.best();
         const Grasp& b = first.best();
-        CHECK((a.intrusion <= o.max_intrusion || a.intrusion <= b.intrusion));
+        CHECK((a.intrusion <= o.ranking.max_intrusion || a.intrusion <= b.intrusion));
       }
     }
   });
@@ -592,7 +592,7 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   CHECK(used >= 1);
   CHECK(unused >= 1);
   PlanOptions bad;
-  bad.reserve_triplets_per_shape = 101;
+  bad.fallbacks.reserve_triplets_per_shape = 101;
   CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
 }
 
@@ -603,10 +603,10 @@ TEST_CASE("plan: deferring the hand-arm rounds of intruding grasps changes no an
   // are left unreached (that is the time saved).
   int views_with_clear = 0, views_without = 0, left_unreached = 0;
   for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
-    o.reserve_triplets_per_shape = 2;
-    o.defer_intruding_reach = false;
+    o.fallbacks.reserve_triplets_per_shape = 2;
+    o.fallbacks.defer_intruding_reach = false;
     const PlanResult full = plan(view.points, o);
-    o.defer_intruding_reach = true;
+    o.fallbacks.defer_intruding_reach = true;
     const PlanResult deferring = plan(view.points, o);
     CAPTURE(scene.name);
     REQUIRE(full.grasps.size() == deferring.grasps.size());
@@ -647,11 +647,11 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   o.mu = 0.6;
   o.time_budget = 30.0;
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   const PlanResult seen_only = plan(view.points, o);
   REQUIRE_FALSE(seen_only.found());
   CHECK(seen_only.failed_stage == PlanStage::Search);
-  o.hidden_contacts = true;
+  o.fallbacks.hidden_contacts = true;
   const PlanResult r = plan(view.points, o);
   REQUIRE(r.found());
   const Grasp& g = r.best();
@@ -684,7 +684,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   CHECK(is_force_closure(truth, o.mu));
 
   // Where the view's own triplets give a clear grasp, hidden_contacts changes nothing.
-  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.hidden_contacts = true; }, false) >= 1);
+  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.fallbacks.hidden_contacts = true; }, false) >= 1);
 }
 
 // near_top_search runs only when nothing solved so far stays clear; max_intrusion = -1 m makes
@@ -706,19 +706,19 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
   mine.seed = 42;
   mine.time_budget = 30.0;  // no deadline may decide anything here
   mine.hand_ik.time_budget = 30.0;
-  mine.arm_ik.time_budget = 30.0;
+  mine.arm.ik.time_budget = 30.0;
   const PlanOptions o = thorough_options(mine);
   CHECK(o.mu == 0.7);
   CHECK(o.seed == 42);
   CHECK(o.time_budget == 30.0);
   CHECK(o.hand_ik.time_budget == 30.0);
   CHECK(o.hand_ik.phalanx_clearance);
-  CHECK(o.hidden_contacts);
-  CHECK(o.near_top_search);
-  CHECK(o.reserve_triplets_per_shape == 8);
+  CHECK(o.fallbacks.hidden_contacts);
+  CHECK(o.fallbacks.near_top_search);
+  CHECK(o.fallbacks.reserve_triplets_per_shape == 8);
   CHECK(o.hand_ik.starts == 6);
-  CHECK(o.max_contact_curvature == 0.06);
-  CHECK(o.normal_error == 0.16);
+  CHECK(o.front_end.max_contact_curvature == 0.06);
+  CHECK(o.search.normal_error == 0.16);
   CHECK(o.hand_ik.pad_standoff == 0.0005);
   CHECK(thorough_options().time_budget == 3.0);  // a shorter budget is raised: the fallbacks need it
   CHECK_NOTHROW(o.validate());
@@ -744,11 +744,11 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     PlanOptions o = options_for(scene);
     o.time_budget = 30.0;
     o.hand_ik.time_budget = 30.0;
-    o.arm_ik.time_budget = 30.0;
-    o.max_intrusion = -1.0;
+    o.arm.ik.time_budget = 30.0;
+    o.ranking.max_intrusion = -1.0;
     const PlanResult plain = plan(view.points, o);
     REQUIRE(plain.found());
-    o.near_top_search = true;
+    o.fallbacks.near_top_search = true;
     const PlanResult r = plan(view.points, o);
     REQUIRE(r.found());
     CHECK(r.searches.size() == 2 * plain.searches.size());
@@ -774,14 +774,14 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
   CHECK(scenes_with_new >= 2);
 
   // With a clear, robust grasp among the first, near_top_search changes nothing.
-  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.near_top_search = true; }, true) >= 1);
+  CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.fallbacks.near_top_search = true; }, true) >= 1);
 
   for (const double bad : {-0.01, std::numeric_limits<double>::infinity()}) {
     PlanOptions o;
-    o.near_top_band = bad;
+    o.fallbacks.near_top_band = bad;
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
     o = PlanOptions{};
-    o.near_top_weight = bad;
+    o.fallbacks.near_top_weight = bad;
     CHECK_THROWS_AS(o.validate(), std::invalid_argument);
   }
 }
@@ -798,29 +798,29 @@ TEST_CASE(
   const auto view = view_of(scene.shape);
   const sensor::Box& box = std::get<sensor::Box>(scene.shape);
   PlanOptions o = options_for(scene);
-  o.pad_fit_tolerance = -1.0;  // every sampled point with a normal is a contact
-  o.max_contact_curvature = 0.06;
-  o.reserve_triplets_per_shape = 4;
+  o.front_end.pad_fit_tolerance.reset();  // every sampled point with a normal is a contact
+  o.front_end.max_contact_curvature = 0.06;
+  o.fallbacks.reserve_triplets_per_shape = 4;
   o.time_budget = 30.0;  // no deadline may decide anything here
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
 
-  const VoxelSample sample = voxel_sample(view.points, o.voxel_leaf);
+  const VoxelSample sample = voxel_sample(view.points, o.front_end.voxel_leaf);
   std::map<PointIndex, bool> edge_of;
   std::size_t edges = 0;
   for (const PointIndex i : sample.indices) {
     const Eigen::Vector3d p = view.points[i];
     std::vector<Eigen::Vector3d> near;
     for (const Eigen::Vector3d& q : view.points)
-      if ((q - p).norm() <= o.normal_radius) near.push_back(q);
-    if (near.size() < static_cast<std::size_t>(o.normal_min_neighbours)) continue;
+      if ((q - p).norm() <= o.front_end.normal_radius) near.push_back(q);
+    if (near.size() < static_cast<std::size_t>(o.front_end.normal_min_neighbours)) continue;
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const auto& q : near) mean += q / static_cast<double>(near.size());
     Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
     for (const auto& q : near) cov += (q - mean) * (q - mean).transpose();
     const Eigen::Vector3d lambda = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();  // ascending
     if (!(lambda(1) > 1e-12 * lambda.sum())) continue;  // no plane: no normal
-    const bool edge = lambda(0) / lambda.sum() > o.max_contact_curvature;
+    const bool edge = lambda(0) / lambda.sum() > *o.front_end.max_contact_curvature;
     edge_of[i] = edge;
     edges += edge;
     if (!edge) continue;
@@ -831,7 +831,7 @@ TEST_CASE(
     double to_edge = std::numeric_limits<double>::infinity();
     for (Eigen::Index a = 0; a < 3; ++a)
       if (a != face) to_edge = std::min(to_edge, box.half_extents(a) - l(a));
-    CHECK(to_edge < o.normal_radius + 0.002);
+    CHECK(to_edge < o.front_end.normal_radius + 0.002);
   }
   REQUIRE(edges > 0);  // a view of a box shows its edges
   CHECK(edges < edge_of.size() / 2);
@@ -840,7 +840,7 @@ TEST_CASE(
   for (const double max_intrusion : {0.05, -1.0}) {
     CAPTURE(max_intrusion);
     PlanOptions run = o;
-    run.max_intrusion = max_intrusion;
+    run.ranking.max_intrusion = max_intrusion;
     const PlanResult r = plan(view.points, run);
     CHECK(r.edge_points == edges);
     REQUIRE(r.found());
@@ -869,13 +869,13 @@ TEST_CASE("plan with max_contact_curvature: a view that is all edges is searched
   const Scene scene = sphere_at(kObject);
   const auto view = view_of(scene.shape);
   PlanOptions o = options_for(scene);
-  o.hidden_contacts = true;
-  o.max_intrusion = -1.0;
+  o.fallbacks.hidden_contacts = true;
+  o.ranking.max_intrusion = -1.0;
   o.time_budget = 30.0;  // no deadline may decide anything here
   o.hand_ik.time_budget = 30.0;
-  o.arm_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   const PlanResult plain = plan(view.points, o);
-  o.max_contact_curvature = 0.0;
+  o.front_end.max_contact_curvature = 0.0;
   const PlanResult edges = plan(view.points, o);
   REQUIRE(plain.found());
   REQUIRE(edges.found());

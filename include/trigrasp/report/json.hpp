@@ -7,17 +7,17 @@
 //   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
 //             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
-//             "edge_points" (contacts on an edge, searched last: PlanOptions::max_contact_curvature)},
+//             "edge_points" (contacts on an edge, searched last: FrontEndOptions::max_contact_curvature)},
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
 //     "usable": bool, "manipulator": string, "hand": string, "arm": string,
 //     "contacts": [{"position": [x,y,z], "normal": [x,y,z], "cloud_index": int,
 //                   "hidden": bool (on the completed hidden back, mirroring cloud_index),
 //                   "on_edge": bool (an edge contact: Grasp::on_edge)}] x3,
-//     "desired_shape": int, "near_top": bool (found by PlanOptions::near_top_search), "shape": int,
+//     "desired_shape": int, "near_top": bool (found by FallbackOptions::near_top_search), "shape": int,
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "robust": bool (force closure with the normals up to
-//     PlanOptions::normal_error off), "quality": num|null,
+//     CandidateSearchOptions::normal_error off), "quality": num|null,
 //     "palm_pose": {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z]},
 //     "hand_joints": [num...], "hand_kinematic_joints": [num...],
 //     "finger_contacts": [int] x3,      // contact index touched by thumb/index/middle (finger 0..2)
@@ -27,12 +27,12 @@
 //     "arm_orientation_error": num, "manipulability": num, "arm_reason": string,
 //     "intrusion": num (metres into the object as the planner completed it: its ellipsoid, or
 //                  with phalanx clearance its surface; <= 0 clear),
-//     "clear": bool (intrusion within PlanOptions::max_intrusion) } ]
+//     "clear": bool (intrusion within RankingOptions::max_intrusion) } ]
 // }
 #pragma once
 
 #include "../detail/utf8.hpp"
-#include "../pipeline.hpp"
+#include "../planner/result.hpp"
 
 #include <cmath>
 #include <iomanip>

@@ -1,0 +1,48 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// How far a hand goes into the object as the planner completed it: the ranking's measure.
+#pragma once
+
+#include "../geometry/ellipsoid.hpp"
+#include "../hand/hand_model.hpp"
+#include "../ik/hand_ik.hpp"
+#include "../ik/surface.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace trigrasp::detail {
+
+/// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
+/// ellipsoid (metres, along the ray from its centre; <= 0: clear). The capsules that end at a
+/// pad centre are left out: the pads touch the object by design.
+/// With `surface`, the depth is measured from it instead of the ellipsoid: its signed distance,
+/// bounded so that a capsule point beyond the sampled surface's edge counts outside
+/// (SurfaceModel::bounded_signed_distance, with the samples' spacing, the voxel leaf).
+template <class Hand>
+double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
+                         const SurfaceModel* surface = nullptr) {
+  const typename HandIk<Hand>::Joints q = joints;
+  const auto tips = hand.fingertips(q);
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const Capsule& c : hand.capsules(q)) {
+    if (is_pad_centre(c.a, tips) || is_pad_centre(c.b, tips)) continue;
+    const int steps = std::max(1, static_cast<int>(std::ceil((c.b - c.a).norm() / 0.002)));
+    for (int k = 0; k <= steps; ++k) {
+      const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
+      if (surface) {
+        worst = std::max(worst, c.radius - surface->bounded_signed_distance(p, surface->bandwidth()));
+        continue;
+      }
+      const double r = (p - object.centre).norm();
+      const double level = object.level(p);
+      const double outside = level > 0.0 ? r * (1.0 - 1.0 / std::sqrt(level)) : -1.0;  // signed, along the ray
+      worst = std::max(worst, c.radius - outside);
+    }
+  }
+  return worst;
+}
+
+}  // namespace trigrasp::detail

@@ -1,0 +1,262 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// The planner's options, grouped by the stage that reads them. Each group validates itself;
+// the value written in a struct is the value the planner uses (there is no second layer of
+// defaults), and "off" is a bool or an empty std::optional, never a magic number.
+// Frames: the cloud is in the frame whose pose in the robot's root frame is `cloud_to_root`;
+// the viewpoint is in the cloud's frame; `up` and everything returned are in the root frame.
+// Units: metres, radians, seconds.
+#pragma once
+
+#include "../contact.hpp"
+#include "../detail/check.hpp"
+#include "../detail/parallel.hpp"
+#include "../icub_constants.hpp"
+#include "../ik/arm_ik.hpp"
+#include "../ik/hand_ik_options.hpp"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <vector>
+
+namespace trigrasp {
+
+/// Stages 1-2: which points of the cloud become contacts.
+struct FrontEndOptions {
+  double voxel_leaf = 0.01;                     ///< metres: the sampling grid
+  double normal_radius = kIcubFingertipRadius;  ///< metres: PCA neighbourhood (the fingertip)
+  int normal_min_neighbours = 5;                ///< fewer within normal_radius: no normal
+  /// Metres: a sampled point is a contact only if a fingertip pad resting on it (its centre a
+  /// fingertip radius out along the normal; the smallest fingertip_radius() of the hands) keeps
+  /// at least that radius less this tolerance from every point of the cloud (pad_fits). It
+  /// refuses normals wrong by much (a box's corner, a thin rim) and points lying below their
+  /// neighbours under sensor noise, where a pad would stop on the neighbours first. Empty: no check.
+  std::optional<double> pad_fit_tolerance = 0.002;
+  /// Contacts whose surface variation (Normals::curvature, in [0, 1/3]) exceeds this are edges:
+  /// a normal fitted across an edge points between the faces. They are searched only by the last
+  /// fallback (FallbackOptions; Grasp::on_edge); the completion and the clearance surface keep
+  /// them. Empty: no contact is an edge.
+  std::optional<double> max_contact_curvature;
+  /// The front end reads at most this many points per second of time_budget (and never fewer
+  /// than min_points): a larger cloud is thinned to every k-th point, so that a short budget
+  /// holds on a million points. Depends on the options and the point count only, never on
+  /// timing. Empty: every point is read.
+  std::optional<double> points_per_second = 5e5;
+  std::size_t min_points = 5000;
+  double max_extent = 3.0;  ///< metres: a larger cloud is refused (is it in millimetres?)
+
+  /// k: the front end reads every k-th of `points` points (1: all of them).
+  std::size_t thinning_step(std::size_t points, double time_budget) const {
+    if (!points_per_second) return 1;
+    const double allowed = std::max(static_cast<double>(min_points), *points_per_second * time_budget);
+    if (static_cast<double>(points) <= allowed) return 1;
+    return static_cast<std::size_t>(std::ceil(static_cast<double>(points) / allowed));
+  }
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "FrontEndOptions") const {
+    detail::require_positive(w, "voxel_leaf", voxel_leaf);
+    detail::require_positive(w, "normal_radius", normal_radius);
+    if (normal_min_neighbours < 3) detail::throw_invalid(w, "normal_min_neighbours", normal_min_neighbours, "must be at least 3");
+    if (pad_fit_tolerance) detail::require_non_negative(w, "pad_fit_tolerance", *pad_fit_tolerance);
+    if (max_contact_curvature) detail::require_non_negative(w, "max_contact_curvature", *max_contact_curvature);
+    if (points_per_second) detail::require_positive(w, "points_per_second", *points_per_second);
+    if (min_points < 3) detail::throw_invalid(w, "min_points", min_points, "must be at least 3");
+    detail::require_positive(w, "max_extent", max_extent);
+  }
+};
+
+/// The unseen side (trigrasp/planner/completion.hpp): the single view completed by symmetry,
+/// its mirrored contacts for the hidden back and the clearance surface.
+struct CompletionOptions {
+  /// With HandIkOptions::phalanx_clearance: keep the phalanges clear of the completed surface
+  /// (the contacts and their mirrors) rather than of the view's ellipsoid, and measure the
+  /// ranking's intrusion from it too.
+  bool clearance_surface = true;
+  /// Check each mirror against the view's depth image (ViewDepth): one more than voxel_leaf in
+  /// front of the seen surface, or off the silhouette, is not the object's back and is left out.
+  bool check_mirrors = true;
+  /// The mirrors are used only when at least this fraction of them is possible: below it the
+  /// symmetry itself is wrong (a mug's handle, a lying banana).
+  double min_possible_mirrors = 0.8;
+  /// Metres: each mirror is moved this far out along its normal. The mirror errs by its axis'
+  /// error twice over, and a finger aimed short of the true back still touches it, while one
+  /// aimed beyond it goes in.
+  double mirror_outset = 0.0025;
+  /// Mirror each contact from the plane fitted to its neighbourhood (Normals::plane_offset)
+  /// rather than from the seen point, whose depth noise the mirror would carry to the back.
+  bool mirror_from_plane = true;
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "CompletionOptions") const {
+    if (!(min_possible_mirrors >= 0.0 && min_possible_mirrors <= 1.0))
+      detail::throw_invalid(w, "min_possible_mirrors", min_possible_mirrors, "must be in [0, 1]");
+    if (!(mirror_outset >= 0.0 && mirror_outset < 0.05)) detail::throw_invalid(w, "mirror_outset", mirror_outset, "must be in [0, 0.05) metres");
+  }
+};
+
+/// Stage 3: the triplet search (the searcher's own settings belong to the searcher object given
+/// to the planner, e.g. Dpso::parameters).
+struct CandidateSearchOptions {
+  /// Radians: how far an estimated normal may be from the true one (GraspObjective::normal_error):
+  /// triplets that stay force closure with every normal tilted by this much rank first.
+  double normal_error = 0.08;
+  double shape_weight = 1.0;  ///< w in d + w s
+  /// d(T) favours triangles up to this fraction of each hand's max_triangle_area() (the paper: 1):
+  /// at the hand's limit the fingers wrap round the object and go into it.
+  double area_fraction = 0.5;
+  std::vector<int> shapes;              ///< desired shapes to search; empty: those the hands realise
+  std::size_t triplets_per_shape = 1;   ///< K, solved first
+  /// Metres: the triplets kept per shape differ pairwise by more than this
+  /// (SearchOptions::keep_separation), so that a triplet the hand cannot take is not followed by
+  /// its neighbour one voxel over. 0: the plain best.
+  double keep_separation = 0.02;
+  double search_fraction = 0.5;  ///< of the budget left, for each search
+
+  /// `w`: how the error names the group.
+  void validate(double mu, const char* w = "CandidateSearchOptions") const {
+    if (!(normal_error >= 0.0 && normal_error < std::atan(mu)))
+      detail::throw_invalid(w, "normal_error", normal_error, "must be in [0, atan(mu)) radians");
+    detail::require_non_negative(w, "shape_weight", shape_weight);
+    if (!(area_fraction > 0.0 && area_fraction <= 1.0)) detail::throw_invalid(w, "area_fraction", area_fraction, "must be in (0, 1]");
+    for (int s : shapes) {
+      if (s < 0 || s > 3) detail::throw_invalid(w, "shapes", s, "each must be 0, 1, 2 or 3");
+    }
+    if (triplets_per_shape < 1) detail::throw_invalid(w, "triplets_per_shape", triplets_per_shape, "must be at least 1");
+    detail::require_non_negative(w, "keep_separation", keep_separation);
+    if (!(search_fraction > 0.0 && search_fraction < 1.0)) detail::throw_invalid(w, "search_fraction", search_fraction, "must be in (0, 1)");
+  }
+};
+
+/// Stage 5: the arm that places the hand.
+struct ArmStageOptions {
+  ArmIkOptions ik{};
+  int hand_arm_rounds = 2;     ///< hand IK restarts from the arm's closest pose when it reaches none
+  bool joint_hand_arm = true;  ///< then, still none: solve hand and arm together
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "ArmStageOptions") const {
+    ik.validate();
+    if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
+  }
+};
+
+/// Stage 6: the order of the grasps.
+struct RankingOptions {
+  double cost_tie = 0.05;  ///< hand IK costs this close count as equal (then manipulability)
+  /// Metres: grasps whose palm or phalanges go deeper into the completed object rank after those
+  /// that stay clear, and send the plan on to the fallbacks. Well inside the 2 mm a judge on the
+  /// true object allows, because the completion is only near the truth.
+  double max_intrusion = 0.0005;
+  /// Refuse grasps deeper than max_intrusion: when none is clear the result is no grasp, with
+  /// the shallowest intrusion in the reason. Off: the shallowest is returned, marked by
+  /// Grasp::clear, for callers that judge it themselves.
+  bool require_clear = false;
+  /// Optional grasp quality (e.g. the Ferrari-Canny epsilon of trigrasp/quality.hpp), root frame.
+  std::function<double(const Triplet&, double mu)> quality;
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "RankingOptions") const {
+    detail::require_non_negative(w, "cost_tie", cost_tie);
+    if (std::isnan(max_intrusion)) detail::throw_invalid(w, "max_intrusion", max_intrusion, "must not be NaN");
+  }
+};
+
+/// The fallback ladder (trigrasp/planner/candidates.hpp): sources of further candidates, each
+/// tried only while no usable grasp that stays clear and is robust is in hand.
+struct FallbackOptions {
+  /// More triplets per shape kept from the first search and solved next.
+  std::size_t reserve_triplets_per_shape = 0;
+  /// Search again over the contacts and their mirrors on the hidden back (for an object the view
+  /// cannot be grasped on alone: a box showing no two opposite faces). Not used when the view
+  /// contradicts the mirror (CompletionOptions::min_possible_mirrors).
+  bool hidden_contacts = false;
+  /// Search again favouring triplets near the view's top (NearTopPreference): a hand that takes
+  /// an object near its top keeps clear of what the view does not show below and behind it (a
+  /// mug's inside). Not used without `up`.
+  bool near_top_search = false;
+  double near_top_band = 0.015;   ///< metres below the view's top where no penalty applies
+  double near_top_weight = 10.0;  ///< cost per metre below the band (d and s are of order 0.1-1)
+  /// With phalanx clearance: a hand that goes into the object and that the arm does not reach at
+  /// once waits for its hand-arm rounds until the whole ladder has found no clear grasp (then it
+  /// is solved in full). With time enough the answer is the same; within a budget the time goes
+  /// to the triplets that may stay clear. Only when a fallback adds candidates.
+  bool defer_intruding_reach = true;
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "FallbackOptions") const {
+    if (reserve_triplets_per_shape > 100) detail::throw_invalid(w, "reserve_triplets_per_shape", reserve_triplets_per_shape, "must be at most 100");
+    detail::require_non_negative(w, "near_top_band", near_top_band);
+    detail::require_non_negative(w, "near_top_weight", near_top_weight);
+  }
+};
+
+struct PlanOptions {
+  // The scene.
+  Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
+  Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
+  /// Root frame, unit: the upward normal of the support the object stands on (the iCub's root
+  /// frame has z up). The hidden back is then the half turn of the view about a vertical axis,
+  /// which keeps heights; empty: the point reflection through its centre (an object held in the air).
+  std::optional<Eigen::Vector3d> up = Eigen::Vector3d::UnitZ();
+  double mu = 0.6;  ///< Coulomb friction coefficient
+
+  // The run.
+  std::uint64_t seed = 1;
+  double time_budget = 1.0;  ///< seconds, whole plan; the best so far when it runs out
+  unsigned threads = 0;      ///< search and IK workers; 0: one per core (at most detail::kMaxThreads)
+
+  // The stages.
+  FrontEndOptions front_end{};
+  CompletionOptions completion{};
+  CandidateSearchOptions search{};
+  HandIkOptions hand_ik{};
+  ArmStageOptions arm{};
+  RankingOptions ranking{};
+  FallbackOptions fallbacks{};
+
+  /// Throws std::invalid_argument naming the first bad option.
+  void validate() const {
+    const char* w = "PlanOptions";
+    if (!cloud_to_root.matrix().allFinite() || std::abs(cloud_to_root.linear().determinant() - 1.0) > 1e-6)
+      detail::throw_invalid(w, "cloud_to_root", "non-rigid", "must be a finite rigid transform");
+    if (!viewpoint.allFinite()) detail::throw_invalid(w, "viewpoint", "non-finite", "must be finite");
+    if (up && (!up->allFinite() || std::abs(up->norm() - 1.0) > 1e-6)) detail::throw_invalid(w, "up", up->norm(), "must be a unit vector");
+    detail::require_positive(w, "mu", mu);
+    detail::require_duration(w, "time_budget", time_budget);
+    if (threads > detail::kMaxThreads) detail::throw_invalid(w, "threads", threads, "must be at most 256 (0: one per core)");
+    front_end.validate("PlanOptions::front_end");
+    completion.validate("PlanOptions::completion");
+    search.validate(mu, "PlanOptions::search");
+    hand_ik.validate();
+    arm.validate("PlanOptions::arm");
+    ranking.validate("PlanOptions::ranking");
+    fallbacks.validate("PlanOptions::fallbacks");
+  }
+};
+
+/// The planner's thorough settings, on top of `options`: the hand IK keeps the phalanges and the
+/// palm clear of the completed view; eight reserve triplets per shape, the hidden back, the
+/// search near the top and the edges (curvature above 0.06) as fallbacks; normals trusted to
+/// 0.16 rad; six hand IK passes per triplet while none succeeds; the pads aimed 0.5 mm short of
+/// the contacts; and a budget of at least 3 s, which the fallbacks need.
+inline PlanOptions thorough_options(PlanOptions options = {}) {
+  options.hand_ik.phalanx_clearance = true;
+  options.fallbacks.reserve_triplets_per_shape = 8;
+  options.fallbacks.hidden_contacts = true;
+  options.fallbacks.near_top_search = true;
+  options.front_end.max_contact_curvature = 0.06;
+  options.search.normal_error = 0.16;
+  options.hand_ik.starts = 6;
+  options.hand_ik.pad_standoff = 0.0005;
+  options.time_budget = std::max(options.time_budget, 3.0);
+  return options;
+}
+
+}  // namespace trigrasp

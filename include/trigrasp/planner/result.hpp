@@ -1,0 +1,111 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// What the planner returns: the ranked grasps (root frame; metres, radians, seconds), the
+// stage and reason when none is usable, and what each stage saw.
+#pragma once
+
+#include "../contact.hpp"
+#include "../search/search.hpp"
+
+#include <Eigen/Geometry>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace trigrasp {
+
+/// One planned grasp, root frame.
+struct Grasp {
+  std::array<Contact, 3> contacts{};             ///< positions and outward normals
+  std::array<std::size_t, 3> cloud_indices{};    ///< of the contacts in the caller's cloud
+  /// The contact is on the view's hidden back (FallbackOptions::hidden_contacts): the mirror of the
+  /// seen point that cloud_indices names.
+  std::array<bool, 3> hidden{false, false, false};
+  /// The contact (or the seen point it mirrors) is on an edge (FrontEndOptions::max_contact_curvature):
+  /// found by the fallback search over every contact, or by the first search when fewer than 3
+  /// contacts are off the edges (all are then searched at once).
+  std::array<bool, 3> on_edge{false, false, false};
+  int desired_shape = 0;                         ///< the search run that found it
+  /// Found by the search near the top (FallbackOptions::near_top_search): its shape_cost and
+  /// search_cost include NearTopPreference's penalty.
+  bool near_top = false;
+  int shape = 0;                                 ///< counter-overlapping pairs it has
+  double size_cost = 0.0, shape_cost = 0.0, search_cost = 0.0;
+  double force_closure_margin = 0.0;             ///< radians of friction angle to spare
+  /// Force closure with every contact normal up to CandidateSearchOptions::normal_error off
+  /// (TripletEvaluation::robust); a fragile grasp ranks after the clear robust ones.
+  bool robust = true;
+  std::optional<double> quality;                 ///< when RankingOptions::quality is set
+  std::size_t manipulator = 0;                   ///< index in the manipulators given
+  std::string manipulator_label, hand_name, arm_name;
+  Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();
+  Eigen::VectorXd hand_joints, hand_kinematic_joints;  ///< radians: actuated, and after coupling
+  std::array<int, 3> contact_of_finger{0, 1, 2};
+  std::array<Eigen::Vector3d, 3> pad_positions{};      ///< fingertip pad centres, root frame
+  std::array<double, 3> position_error{};              ///< metres, pad centre to target
+  std::array<double, 3> force_normal_angle{};          ///< radians, pi is ideal
+  double hand_ik_cost = 0.0;
+  bool hand_ik_success = false;
+  std::string hand_ik_reason;
+  Eigen::VectorXd arm_joints;                          ///< radians (empty without an arm)
+  bool reachable = false;
+  double arm_position_error = 0.0, arm_orientation_error = 0.0;
+  double manipulability = 0.0;
+  std::string arm_reason;
+  /// Metres the palm and phalanx capsules (not the distal ones, whose pads touch) go into the
+  /// completed single view: its ellipsoid, or with phalanx clearance (and CompletionOptions::clearance_surface) its
+  /// surface (<= 0: clear).
+  double intrusion = 0.0;
+  bool clear = true;            ///< intrusion <= RankingOptions::max_intrusion
+  bool clear_required = false;  ///< RankingOptions::require_clear: then only a clear grasp is usable
+
+  bool usable() const { return hand_ik_success && reachable && (clear || !clear_required); }
+};
+
+enum class PlanStage : std::uint8_t { None, Sampling, Normals, Search, HandIk, ArmIk };
+
+inline const char* to_string(PlanStage s) {
+  switch (s) {
+    case PlanStage::None: return "none";
+    case PlanStage::Sampling: return "sampling";
+    case PlanStage::Normals: return "normals";
+    case PlanStage::Search: return "search";
+    case PlanStage::HandIk: return "hand IK";
+    case PlanStage::ArmIk: return "arm IK";
+  }
+  return "unknown";
+}
+
+struct PlanTimes {
+  double sampling = 0, normals = 0, search = 0, hand_ik = 0, arm_ik = 0, total = 0;  ///< seconds
+};
+
+struct PlanResult {
+  std::vector<Grasp> grasps;    ///< usable grasps first, in the ranking order; then the others (for diagnosis)
+  PlanTimes seconds;
+  PlanStage failed_stage = PlanStage::None;  ///< where it stopped when no grasp is usable
+  std::string reason;                        ///< why no grasp is usable (empty when one is)
+  bool deadline_hit = false;
+  std::size_t cloud_points = 0;              ///< in the caller's cloud
+  std::size_t thinning_step = 1;             ///< the front end read every k-th point (FrontEndOptions::thinning_step)
+  std::size_t finite_points = 0, sampled_points = 0, contacts = 0;  ///< among the points read
+  std::vector<SearchResult> searches;        ///< one per desired shape
+  /// Sampled points with a valid normal left out because a pad resting on them would go into the
+  /// cloud (FrontEndOptions::pad_fit_tolerance).
+  std::size_t pad_misfits = 0;
+  /// Contacts counted edges, searched only as the last fallback (FrontEndOptions::max_contact_curvature;
+  /// when fewer than 3 others are left, every contact is searched at once).
+  std::size_t edge_points = 0;
+  /// Of the contacts' mirrors (hidden back), how many the view allows (CompletionOptions::check_mirrors);
+  /// both 0 when no mirror was made.
+  std::size_t mirrors = 0, possible_mirrors = 0;
+
+  bool found() const { return !grasps.empty() && grasps.front().usable(); }
+  const Grasp& best() const { return grasps.front(); }
+};
+
+}  // namespace trigrasp

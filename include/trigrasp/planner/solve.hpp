@@ -1,0 +1,234 @@
+// trigrasp: three-finger precision grasps on single-view point clouds.
+// SPDX-License-Identifier: BSD-3-Clause
+//
+// Stages 4-5 for one candidate and one manipulator (a task): the hand IK, then the arm to each of
+// the hand's solutions in order of cost; when the arm reaches none, the hand IK again from the
+// pose the arm came closest to (hand_arm_rounds), then hand and arm solved together. A task
+// writes only its own record, so the tasks of a plan can run on any number of threads and give
+// the same answer.
+#pragma once
+
+#include "../arm/arm_model.hpp"
+#include "../force_closure.hpp"
+#include "../geometry/ellipsoid.hpp"
+#include "../ik/arm_ik.hpp"
+#include "../ik/hand_arm_ik.hpp"
+#include "../ik/hand_ik.hpp"
+#include "../ik/surface.hpp"
+#include "contacts.hpp"
+#include "intrusion.hpp"
+#include "manipulator.hpp"
+#include "options.hpp"
+#include "result.hpp"
+
+#include <algorithm>
+#include <optional>
+#include <string>
+
+namespace trigrasp::detail {
+
+/// What one task leaves: its grasp (none when the budget skipped it), its time and how it ended.
+struct TaskRecord {
+  std::optional<Grasp> grasp;
+  double hand_seconds = 0.0, arm_seconds = 0.0;
+  bool deferred = false;   ///< its hand-arm rounds wait (FallbackOptions::defer_intruding_reach)
+  bool timed_out = false;  ///< the budget cut it short somewhere
+};
+
+/// What every task of a plan shares, read only.
+struct SolveContext {
+  const PlanOptions& options;
+  const PlanClock& clock;
+  const Ellipsoid& object;        ///< the completed view's ellipsoid, root frame
+  const SurfaceModel* surface;    ///< the completed surface the phalanges keep clear of, or none
+};
+
+/// A hand IK solution (or hand and arm solved together) into the grasp.
+template <class Solution>
+void take_hand(Grasp& g, const Solution& h) {
+  g.palm_in_root = h.palm;
+  g.hand_joints = h.joints;
+  g.hand_kinematic_joints = h.kinematic_joints;
+  g.contact_of_finger = h.contact_of_finger;
+  g.pad_positions = h.pad_positions;
+  g.position_error = h.position_error;
+  g.force_normal_angle = h.force_normal_angle;
+  g.hand_ik_cost = h.cost;
+  g.hand_ik_success = h.success();
+  g.hand_ik_reason = h.reason;
+}
+
+/// One task: `g` holds the candidate's description on entry and the solved grasp on return.
+template <class M, class HandIkT>
+class TaskSolve {
+ public:
+  TaskSolve(const M& man, const HandIkT& hand_ik, const Triplet& triplet, const SolveContext& ctx, TaskRecord& record)
+      : man_(man), hand_ik_(hand_ik), triplet_(triplet), ctx_(ctx), record_(record) {}
+
+  /// `left`: seconds of the plan left when the task began (the first hand IK's budget).
+  /// `chase_reach`: run the hand-arm rounds even for a hand that goes into the object.
+  void run(Grasp g, double left, bool chase_reach) {
+    left_ = left;
+    record_.timed_out = false;
+    solve_hand(g);
+    record_.deferred = false;
+    if constexpr (HasArm<M>) {
+      place_with_arm(g, chase_reach);
+    } else {
+      g.reachable = g.hand_ik_success;
+      g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
+      g.arm_name = "none";
+    }
+    if (g.hand_ik_success && !record_.deferred) g.intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
+    g.clear = g.intrusion <= ctx_.options.ranking.max_intrusion;
+    g.clear_required = ctx_.options.ranking.require_clear;
+    record_.grasp = std::move(g);
+  }
+
+ private:
+  using Clock = PlanClock::Clock;
+  using HandSolutions = decltype(std::declval<const HandIkT&>().solve_all(Triplet{}, Ellipsoid{}, 1.0));
+
+  double budget() const { return std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())); }
+  void note_time(bool cut) {
+    if (cut) record_.timed_out = true;
+  }
+
+  // The hand IK; with phalanx clearance, a triplet the hand cannot take clear of the object is
+  // solved again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
+  void solve_hand(Grasp& g) {
+    const auto th = Clock::now();
+    hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, std::min(ctx_.options.hand_ik.time_budget, left_), std::nullopt,
+                                         ctx_.surface);
+    const bool first_solve_cut = hand_solutions_.front().deadline_hit;
+    if (ctx_.options.hand_ik.phalanx_clearance && !hand_solutions_.front().success() && ctx_.clock.remaining() > 0.0)
+      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget());
+    record_.hand_seconds = PlanClock::since(th);
+    note_time(first_solve_cut || hand_solutions_.front().deadline_hit);
+    take_hand(g, hand_solutions_.front());
+  }
+
+  // The arm to the hand's solutions, the deferral, the hand-arm rounds and the joint solve.
+  void place_with_arm(Grasp& g, bool chase_reach) {
+    g.arm_name = man_.arm.name();
+    const auto ta = Clock::now();
+    bool reached = offer_to_arm(g, hand_solutions_);
+    // A hand that goes into the object is worth the rounds below only when no clear grasp
+    // turns up: with phalanx clearance they are deferred (they cost most of its time).
+    if (!reached && !chase_reach && g.hand_ik_success) {
+      const double intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
+      if (intrusion > ctx_.options.ranking.max_intrusion) {
+        record_.deferred = true;  // the hand below stays as it is: its intrusion is final
+        g.intrusion = intrusion;
+        g.arm_reason += "; hand-arm rounds deferred, the hand going " + std::to_string(g.intrusion * 1e3) +
+                        " mm into the object (defer_intruding_reach), and not run: a clear grasp was found or the budget ran out";
+      }
+    }
+    if (!record_.deferred) {
+      reached = hand_arm_rounds(g, reached);
+      if (!reached && have_arm_ && g.hand_ik_success && ctx_.options.arm.joint_hand_arm && ctx_.clock.remaining() > 0.0) joint_solve(g);
+    }
+    record_.arm_seconds += PlanClock::since(ta);
+  }
+
+  // The hand's solutions in order of cost: the first the arm reaches is the grasp; when it
+  // reaches none, the cheapest is kept with the arm's closest approach.
+  bool offer_to_arm(Grasp& g, const HandSolutions& solutions) {
+    for (const auto& h : solutions) {
+      if (!h.success()) break;
+      const double arm_left = ctx_.clock.remaining();
+      if (arm_left <= 0.0) {
+        if (!have_arm_) g.arm_reason = "the time budget ran out before the arm IK";
+        note_time(true);
+        return false;
+      }
+      ArmIkOptions ao = ctx_.options.arm.ik;
+      ao.time_budget = std::min(ao.time_budget, arm_left);
+      const ArmIk<std::decay_t<decltype(man_.arm)>> arm_ik(man_.arm, ao);
+      const auto a = arm_ik.solve(h.palm * man_.palm_in_end_effector.inverse());
+      note_time(a.deadline_hit);
+      if (!have_arm_ || a.reachable) {
+        take_hand(g, h);
+        g.arm_joints = a.joints;
+        g.reachable = a.reachable;
+        g.arm_position_error = a.position_error;
+        g.arm_orientation_error = a.orientation_error;
+        g.manipulability = a.manipulability;
+        g.arm_reason = a.reason;
+        have_arm_ = true;
+      }
+      if (a.reachable) return true;
+    }
+    return false;
+  }
+
+  // None reachable: restart the hand IK from the pose the arm came closest to, and offer what it
+  // finds, up to hand_arm_rounds times. The hand's cheapest pose is often on the far side of the
+  // object; the arm's closest approach pulls it round.
+  bool hand_arm_rounds(Grasp& g, bool reached) {
+    for (int round = 0; round < ctx_.options.arm.hand_arm_rounds && !reached && have_arm_ && g.hand_ik_success && ctx_.clock.remaining() > 0.0;
+         ++round) {
+      const Eigen::Isometry3d closest = man_.arm.end_effector(g.arm_joints) * man_.palm_in_end_effector;
+      const auto th = Clock::now();
+      const auto again = hand_ik_.solve_all(triplet_, ctx_.object, budget(), closest, ctx_.surface);
+      const double rehand = PlanClock::since(th);
+      record_.hand_seconds += rehand;
+      record_.arm_seconds -= rehand;
+      note_time(again.front().deadline_hit);
+      reached = offer_to_arm(g, again);
+    }
+    return reached;
+  }
+
+  // Hand and arm solved together, from the arm's closest approach and that hand solution's
+  // fingers: the palm is then where the arm puts it, reachable by construction. With phalanx
+  // clearance its capsule points are kept out as in the hand IK; when that fails, solved again
+  // without them: a reachable grasp that intrudes rather than none.
+  void joint_solve(Grasp& g) {
+    const auto th = Clock::now();
+    auto solve = [&](bool clearance) {
+      return solve_hand_arm(man_.hand, man_.arm, man_.palm_in_end_effector, triplet_, g.contact_of_finger, ctx_.object,
+                            typename ArmIk<std::decay_t<decltype(man_.arm)>>::Joints(g.arm_joints),
+                            typename HandIk<manipulator_hand_t<M>>::Joints(g.hand_joints), ctx_.options.hand_ik,
+                            std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())),
+                            clearance ? hand_ik_.clearance_for(ctx_.object) : decltype(hand_ik_.clearance_for(ctx_.object)){}, ctx_.surface);
+    };
+    auto j = solve(ctx_.options.hand_ik.phalanx_clearance);
+    note_time(j.deadline_hit);
+    if (!j.success() && ctx_.options.hand_ik.phalanx_clearance) {
+      if (ctx_.clock.remaining() > 0.0) {
+        j = solve(false);
+        note_time(j.deadline_hit);
+      } else {
+        note_time(true);
+      }
+    }
+    const double joint_seconds = PlanClock::since(th);
+    record_.hand_seconds += joint_seconds;
+    record_.arm_seconds -= joint_seconds;
+    if (!j.success()) {
+      g.arm_reason += "; " + j.reason;
+      return;
+    }
+    take_hand(g, j);
+    g.arm_joints = j.arm_joints;
+    g.reachable = true;
+    g.arm_position_error = 0.0;
+    g.arm_orientation_error = 0.0;
+    g.manipulability = manipulability(man_.arm.jacobian(j.arm_joints));
+    if (ctx_.options.arm.ik.joint_limit_factor)
+      g.manipulability *= joint_limit_factor(j.arm_joints, man_.arm.lower_limits(), man_.arm.upper_limits());
+    g.arm_reason.clear();
+  }
+
+  const M& man_;
+  const HandIkT& hand_ik_;
+  const Triplet& triplet_;
+  const SolveContext& ctx_;
+  TaskRecord& record_;
+  HandSolutions hand_solutions_;
+  bool have_arm_ = false;
+  double left_ = 0.0;
+};
+
+}  // namespace trigrasp::detail

@@ -1,0 +1,85 @@
+// The completed surface the phalanges keep clear of (trigrasp/ik/surface.hpp): signed distances
+// of a sampled sphere against the exact ones, gradients against central differences.
+#include <trigrasp/ik/surface.hpp>
+
+#include <doctest/doctest.h>
+
+#include "support/surfaces.hpp"
+
+using namespace trigrasp;
+using test::sampled_sphere;
+
+TEST_CASE("surface model: signed distance of a sampled sphere against the exact one, gradient against central differences") {
+  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
+  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);  // about 2.6 mm between samples
+  Rng rng(5);
+  double worst = 0.0, worst_gradient = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const double exact = -0.01 + 0.03 * rng.uniform();  // 10 mm inside to 20 mm outside
+    const Eigen::Vector3d x = c + (0.04 + exact) * u;
+    Eigen::Vector3d g;
+    const double sd = sphere.signed_distance(x, &g);
+    worst = std::max(worst, std::abs(sd - exact));
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d xp = x, xm = x;
+      xp[a] += 1e-7;
+      xm[a] -= 1e-7;
+      worst_gradient = std::max(worst_gradient, std::abs((sphere.signed_distance(xp) - sphere.signed_distance(xm)) / 2e-7 - g[a]));
+    }
+  }
+  MESSAGE("sampled sphere: worst signed-distance error " << worst * 1e3 << " mm, worst gradient error " << worst_gradient);
+  CHECK(worst < 3e-4);
+  CHECK(worst_gradient < 1e-5);
+  // Bad input.
+  const std::vector<Eigen::Vector3d> one{Eigen::Vector3d::Zero()};
+  CHECK_THROWS_AS(SurfaceModel({}, {}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d(0, 0, 2)}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel({Eigen::Vector3d::Constant(std::nan(""))}, {Eigen::Vector3d::UnitZ()}), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.0), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, 0), std::invalid_argument);
+  CHECK_THROWS_AS(SurfaceModel(one, {Eigen::Vector3d::UnitZ()}, 0.01, SurfaceModel::kMaxNeighbours + 1), std::invalid_argument);
+}
+
+TEST_CASE("surface model: the bounded signed distance keeps a sampled sphere's inside and puts points beside a patch at least their nearest sample's distance less the spacing out") {
+  // Inside a closed sampled surface it is the signed distance, down to the very centre.
+  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
+  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);
+  Rng rng(7);
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const Eigen::Vector3d x = c + (0.04 * rng.uniform() + 0.0001) * u;  // anywhere inside
+    CHECK(sphere.bounded_signed_distance(x, sphere.bandwidth()) == sphere.signed_distance(x));
+  }
+  CHECK(sphere.bounded_signed_distance(c, 0.01) == doctest::Approx(-0.04).epsilon(0.02));
+  // A 4 cm square patch in z = 0, sampled every 2.5 mm, normals +z. Below its middle a point is
+  // inside, as deep as it lies; 6 cm to the side and 3 cm below the plane the planes still say 3
+  // cm deep, but the nearest sample is sqrt(4^2 + 3^2) = 5 cm away: it lies beyond the edge.
+  std::vector<Eigen::Vector3d> points, normals;
+  for (int i = -8; i <= 8; ++i)
+    for (int j = -8; j <= 8; ++j) {
+      points.emplace_back(0.0025 * i, 0.0025 * j, 0.0);
+      normals.push_back(Eigen::Vector3d::UnitZ());
+    }
+  const SurfaceModel patch(points, normals, 0.01);
+  CHECK(patch.bounded_signed_distance(Eigen::Vector3d(0.0, 0.0, -0.003), 0.01) == doctest::Approx(-0.003).epsilon(1e-6));
+  const Eigen::Vector3d beside(0.06, 0.0, -0.03);
+  CHECK(patch.signed_distance(beside) == doctest::Approx(-0.03).epsilon(1e-6));
+  CHECK(patch.bounded_signed_distance(beside, 0.01) == doctest::Approx(0.05 - 0.01).epsilon(1e-9));
+  // 6 cm beside it and 1 cm above its plane the planes say 1 cm out; the nearest sample is
+  // sqrt(4^2 + 1^2) cm away, so the surface is at least that less the spacing away.
+  const Eigen::Vector3d above_beside(0.06, 0.0, 0.01);
+  CHECK(patch.signed_distance(above_beside) == doctest::Approx(0.01).epsilon(1e-6));
+  CHECK(patch.bounded_signed_distance(above_beside, 0.01) == doctest::Approx(std::hypot(0.04, 0.01) - 0.01).epsilon(1e-9));
+  // Above the patch's middle the plane is right and is kept.
+  CHECK(patch.bounded_signed_distance(Eigen::Vector3d(0.0, 0.0, 0.004), 0.01) == doctest::Approx(0.004).epsilon(1e-6));
+  // Outside the sphere it never exceeds the true distance by more than the planes do.
+  for (int k = 0; k < 100; ++k) {
+    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    const double r = 0.04 + 0.06 * rng.uniform() + 0.0005;
+    const double bounded = sphere.bounded_signed_distance(c + r * u, 0.01);
+    CHECK(bounded > 0.0);
+    CHECK(bounded <= std::max(sphere.signed_distance(c + r * u), r - 0.04) + 1e-12);
+  }
+}
