@@ -56,15 +56,22 @@ trigrasp_component(urdf urdfdom::urdfdom_model liburdfdom-dev "hands and arms fr
 # trigrasp::icub_planner: the iCub planner compiled once per consuming target, in a source file
 # of its own (trigrasp/planner/icub_planner.hpp), so that the files calling plan() compile in a
 # fraction of the time. Still no library to build or install: the source is a header's sibling.
+# Link it PRIVATE from the targets that are programs (an executable, a shared library), not from
+# a static library that a program also links: each target that links it compiles the source.
 if(TARGET trigrasp_ik)
   add_library(trigrasp_icub_planner INTERFACE)
   add_library(trigrasp::icub_planner ALIAS trigrasp_icub_planner)
   set_target_properties(trigrasp_icub_planner PROPERTIES EXPORT_NAME icub_planner)
   target_link_libraries(trigrasp_icub_planner INTERFACE trigrasp_ik)
   target_compile_definitions(trigrasp_icub_planner INTERFACE TRIGRASP_EXTERN_ICUB_PLANNER)
+  if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+    set(_trigrasp_installed_includes "${CMAKE_INSTALL_INCLUDEDIR}")
+  else()
+    set(_trigrasp_installed_includes "$<INSTALL_PREFIX>/${CMAKE_INSTALL_INCLUDEDIR}")
+  endif()
   target_sources(trigrasp_icub_planner INTERFACE
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include/trigrasp/planner/icub_planner.cpp>
-    $<INSTALL_INTERFACE:$<INSTALL_PREFIX>/${CMAKE_INSTALL_INCLUDEDIR}/trigrasp/planner/icub_planner.cpp>)
+    $<INSTALL_INTERFACE:${_trigrasp_installed_includes}/trigrasp/planner/icub_planner.cpp>)
   list(APPEND TRIGRASP_EXPORTED_TARGETS trigrasp_icub_planner)
 endif()
 

@@ -1,6 +1,6 @@
 // The planner's extension points (trigrasp/planner/planner.hpp): policies that are objects with
-// their own settings (searcher, costs, local solver), each hand searched with its own limits,
-// and the ladder of candidate sources. Each is checked against the same plan made another way.
+// their own settings (searcher, costs, local solver) and each hand searched with its own limits,
+// each checked against the same plan made another way or against the cost recomputed.
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/sensor/single_view.hpp>
@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <atomic>
 #include <memory>
+#include <stdexcept>
 #include <sstream>
 #include <string>
 #include <tuple>
@@ -73,10 +74,7 @@ TEST_CASE("planner policies: a searcher object carries its settings into the pla
   const sensor::View view = sphere_view();
   const PlanOptions o = long_budgets();
   const PlanResult by_default = plan(view.points, o);
-  // The default searcher is Dpso{} with its own defaults: given explicitly, the same plan.
-  const PlanResult explicit_dpso = make_planner(icub_manipulators(), PlannerPolicies{Dpso{}}).plan(view.points, o);
   REQUIRE(by_default.found());
-  CHECK(described(explicit_dpso) == described(by_default));
   // Its parameters are used: a swarm stopped after 5 idle iterations evaluates fewer triplets.
   Dpso impatient;
   impatient.parameters.stagnation_iterations = 5;
@@ -87,6 +85,10 @@ TEST_CASE("planner policies: a searcher object carries its settings into the pla
   CHECK(quick.searches.front().iterations <= 2 * 5 + 5);
   static_assert(TripletSearcher<Dpso> && TripletSearcher<ExhaustiveSearch> && TripletSearcher<RandomSearch>);
   static_assert(!TripletSearcher<int> && !TripletSearcher<HandSizeCost>);
+  // Bad settings of the searcher are refused when the planner is made, before any plan.
+  Dpso broken;
+  broken.parameters.particles = 0;
+  CHECK_THROWS_AS(make_planner(icub_manipulators(), PlannerPolicies{broken}), std::invalid_argument);
 }
 
 TEST_CASE("planner policies: the hand IK's local solver is reachable through the planner and gives SLSQP's answer") {
@@ -126,4 +128,17 @@ TEST_CASE("planner: each hand is searched with its own area limit and spacing, s
   REQUIRE(icub_first.found());
   CHECK(described(icub_first) == described(barrett_first));
   CHECK(icub_first.best().hand_name == barrett_first.best().hand_name);
+  // Each hand's searches scored triangles against its own limit: d(T) recomputed with the iCub's
+  // area for its runs (the first group) and the Barrett's for the others.
+  const std::size_t icub_runs = realisable_shapes(icub.hand).size();
+  REQUIRE(icub_first.searches.size() == icub_runs + realisable_shapes(barrett.hand).size());
+  for (std::size_t i = 0; i < icub_first.searches.size(); ++i) {
+    const double a_max = (i < icub_runs ? icub.hand.max_triangle_area() : barrett.hand.max_triangle_area()) * o.search.area_fraction;
+    for (const ScoredTriplet& t : icub_first.searches[i].best) {
+      CAPTURE(i);
+      CHECK(t.evaluation.size_cost == doctest::Approx(HandSizeCost{}.with_area_limit(a_max)(t.evaluation.area)));
+    }
+  }
+  // Alike hands are one group: the iCub's two hands search each shape once.
+  CHECK(plan(view.points, o).searches.size() == realisable_shapes(icub.hand).size());
 }

@@ -7,7 +7,11 @@
 // sources) the planner is compiled once, in that file, and every other file only declares it:
 // the hands' sampling, the stages after the front end, and the whole plan on a
 // std::vector<Eigen::Vector3d> (the planner's own copy of a thinned cloud). The front end on
-// another point type is still compiled where it is used. Without CMake: compile icub_planner.cpp into your program and
+// another point type is still compiled where it is used.
+// Link trigrasp::icub_planner PRIVATE from each program (executable or shared library) only: a
+// static library and the program using it would both compile icub_planner.cpp, and the program
+// would hold two explicit instantiations. Compile it with the flags of the rest of the program
+// (the same -march and Eigen settings), as CMake does. Without CMake: compile icub_planner.cpp into your program and
 // define TRIGRASP_EXTERN_ICUB_PLANNER in the other files.
 #pragma once
 

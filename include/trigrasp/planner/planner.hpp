@@ -42,16 +42,19 @@
 
 namespace trigrasp {
 
-/// What the planner needs of a searcher: one run over a contact set for one objective (see
+/// What the planner needs of a searcher: one run over a contact set for an objective (see
 /// search/search.hpp; ExhaustiveSearch is the shortest example).
-template <class S>
-concept TripletSearcher = std::copy_constructible<S> && requires(const S& s, const ContactSet& c, const GraspObjective<>& o, const SearchOptions& so) {
+template <class S, class Objective = GraspObjective<>>
+concept TripletSearcher = std::copy_constructible<S> && requires(const S& s, const ContactSet& c, const Objective& o, const SearchOptions& so) {
   { s.run(c, o, so) } -> std::same_as<SearchResult>;
 };
 
-template <class S>
+/// Fails to compile, with a message, unless S searches both objectives the planner gives it:
+/// the costs' own, and the near-top search's (NearTopPreference about the shape cost).
+template <class S, class SizeCost = HandSizeCost, class ShapeCost = HandShapeCost>
 constexpr void require_searcher() {
-  static_assert(TripletSearcher<S>,
+  static_assert(TripletSearcher<S, GraspObjective<SizeCost, ShapeCost>> &&
+                    TripletSearcher<S, GraspObjective<SizeCost, NearTopPreference<ShapeCost>>>,
                 "trigrasp: this type is not a triplet searcher. Give it a const member "
                 "`template <class Objective> SearchResult run(const ContactSet&, const Objective&, const SearchOptions&) const` "
                 "returning the best feasible triplets (trigrasp/search/search.hpp: ExhaustiveSearch, RandomSearch, Dpso).");
@@ -72,6 +75,15 @@ struct PlannerPolicies {
   ShapeCost shape_cost{};
   LocalSolver local_solver{};
 };
+// Deduction from the objects given (aggregate deduction needs Clang 17; these work before it).
+template <class Searcher>
+PlannerPolicies(Searcher) -> PlannerPolicies<Searcher>;
+template <class Searcher, class SizeCost>
+PlannerPolicies(Searcher, SizeCost) -> PlannerPolicies<Searcher, SizeCost>;
+template <class Searcher, class SizeCost, class ShapeCost>
+PlannerPolicies(Searcher, SizeCost, ShapeCost) -> PlannerPolicies<Searcher, SizeCost, ShapeCost>;
+template <class Searcher, class SizeCost, class ShapeCost, class LocalSolver>
+PlannerPolicies(Searcher, SizeCost, ShapeCost, LocalSolver) -> PlannerPolicies<Searcher, SizeCost, ShapeCost, LocalSolver>;
 
 namespace detail {
 
@@ -88,6 +100,10 @@ class PlanRun {
   using ShapeCost = typename Policies::shape_cost_type;
   using HandIks = planner_hand_iks_t<Policies, Manipulators...>;
   static constexpr std::size_t kManipulators = sizeof...(Manipulators);
+
+  // It points into itself (the searched sets into the front end and the mirrors): never copied.
+  PlanRun(const PlanRun&) = delete;
+  PlanRun& operator=(const PlanRun&) = delete;
 
   PlanRun(const PlanOptions& options, const std::tuple<Manipulators...>& manipulators, const HandIks& prepared, const Policies& policies,
           const PlanClock& clock, PlanResult result)
@@ -131,12 +147,13 @@ class PlanRun {
   };
   // ---- the sources -------------------------------------------------------------------------
 
+  // Every hand group's search gets the same share of the time left, whatever its place.
   SearchOptions search_options() const {
     SearchOptions so;
     so.seed = options_.seed;
     so.keep = options_.search.triplets_per_shape + options_.fallbacks.reserve_triplets_per_shape;
     so.keep_separation = options_.search.keep_separation;
-    so.time_budget = std::max(1e-4, clock_.remaining() * options_.search.search_fraction);
+    so.time_budget = std::max(1e-4, clock_.remaining() * options_.search.search_fraction / static_cast<double>(groups_.size()));
     return so;
   }
 
@@ -146,8 +163,9 @@ class PlanRun {
   std::size_t search(const ContactSet& over, ObjectiveOf objective_of, Keep keep, bool near_top, bool with_edges) {
     const auto ts = PlanClock::Clock::now();
     const std::size_t before = candidates_.size();
+    const SearchOptions so = search_options();
     for (std::size_t g = 0; g < groups_.size(); ++g) {
-      auto runs = search_shapes(policies_.searcher, over, objective_of(g), groups_[g].shapes, search_options(), options_.threads);
+      auto runs = search_shapes(policies_.searcher, over, objective_of(g), groups_[g].shapes, so, options_.threads);
       for (const auto& r : runs) {
         if (r.stop == SearchStop::Deadline) result_.deadline_hit = true;
         for (std::size_t k = 0; k < r.best.size(); ++k) {
@@ -155,6 +173,7 @@ class PlanRun {
         }
       }
       result_.searches.insert(result_.searches.end(), runs.begin(), runs.end());
+      search_group_.insert(search_group_.end(), runs.size(), g);
     }
     result_.seconds.search += PlanClock::since(ts);
     return candidates_.size() - before;
@@ -241,13 +260,34 @@ class PlanRun {
 
   std::string no_triplet_reason() const {
     std::string why = "no force-closure triplet within the hand's spacing:";
-    for (const auto& r : result_.searches) why += " shape " + std::to_string(r.desired_shape) + ": " + r.reason() + ";";
+    for (std::size_t i = 0; i < result_.searches.size(); ++i) {
+      const SearchResult& r = result_.searches[i];
+      why += " shape " + std::to_string(r.desired_shape);
+      if (groups_.size() > 1) why += " (" + group_label(search_group_[i]) + ")";
+      why += ": " + r.reason() + ";";
+    }
     if (options_.fallbacks.hidden_contacts && !hidden_.trusted) {
       why += " no hidden contacts: the view allows only " + std::to_string(hidden_.possible_count) + " of the " +
              std::to_string(hidden_.mirrors.size()) +
              " mirrored contacts (the object is not symmetric about a vertical axis; CompletionOptions::min_possible_mirrors);";
     }
     return why;
+  }
+
+  // The labels of a hand group's manipulators, for a reason that names them.
+  std::string group_label(std::size_t g) const {
+    std::string label;
+    std::size_t m = 0;
+    std::apply(
+        [&](const auto&... man) {
+          auto add = [&](const auto& one) {
+            const auto& ms = groups_[g].manipulators;
+            if (std::find(ms.begin(), ms.end(), m++) != ms.end()) label += (label.empty() ? "" : ", ") + one.label;
+          };
+          (add(man), ...);
+        },
+        manipulators_);
+    return label;
   }
 
   // ---- solving -----------------------------------------------------------------------------
@@ -398,6 +438,7 @@ class PlanRun {
   std::optional<SearchSets> sets_;
   std::vector<HandGroup> groups_;
   std::vector<Objective> objectives_;
+  std::vector<std::size_t> search_group_;  // of each of result_.searches, its hand group
   std::vector<std::size_t> first_runs_;  // result_.searches of the first search, group by group, shape by shape
   std::vector<Candidate> candidates_;
   std::size_t solved_candidates_ = 0;
@@ -471,7 +512,10 @@ class BasicPlanner {
   /// each plan uses its own PlanOptions::hand_ik, and samples again if that asks for another number).
   explicit BasicPlanner(std::tuple<Manipulators...> manipulators, Policies policies = Policies{}, const HandIkOptions& sampling = {})
       : manipulators_(std::move(manipulators)), policies_(std::move(policies)), hand_iks_(detail::make_hand_iks(manipulators_, policies_, sampling)) {
-    require_searcher<Searcher>();
+    require_searcher<Searcher, typename Policies::size_cost_type, typename Policies::shape_cost_type>();
+    // A searcher's own settings are checked here, before any plan (Dpso::parameters).
+    if constexpr (requires { policies_.searcher.parameters.validate(); }) policies_.searcher.parameters.validate();
+    if constexpr (requires { policies_.size_cost.validate(); }) policies_.size_cost.validate();
   }
   BasicPlanner(std::tuple<Manipulators...> manipulators, const HandIkOptions& sampling, Searcher searcher = Searcher{})
       : BasicPlanner(std::move(manipulators), Policies{std::move(searcher)}, sampling) {}
