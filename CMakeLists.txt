@@ -123,6 +123,43 @@ install(FILES
   DESTINATION ${TRIGRASP_CMAKE_DIR})
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
+# pkg-config, for builds without CMake: `pkg-config --cflags --libs trigrasp` gives the core's
+# flags (C++20, Eigen, nanoflann, threads); trigrasp-<component> adds a component's library
+# (trigrasp-ik: NLopt, trigrasp-io: liblzf, trigrasp-quality: Qhull, trigrasp-urdf: urdfdom).
+# Header-only, so the files go to share/pkgconfig; the prefix is found from the file's own
+# place (${pcfiledir}), so an installed tree can be moved.
+if(IS_ABSOLUTE "${CMAKE_INSTALL_DATADIR}")
+  set(TRIGRASP_PC_PREFIX "${CMAKE_INSTALL_PREFIX}")
+else()
+  file(RELATIVE_PATH _trigrasp_pc_up "/p/${CMAKE_INSTALL_DATADIR}/pkgconfig" "/p")
+  string(REGEX REPLACE "/$" "" _trigrasp_pc_up "${_trigrasp_pc_up}")
+  set(TRIGRASP_PC_PREFIX "\${pcfiledir}/${_trigrasp_pc_up}")
+endif()
+if(IS_ABSOLUTE "${CMAKE_INSTALL_INCLUDEDIR}")
+  set(TRIGRASP_PC_INCLUDEDIR "${CMAKE_INSTALL_INCLUDEDIR}")
+else()
+  set(TRIGRASP_PC_INCLUDEDIR "\${prefix}/${CMAKE_INSTALL_INCLUDEDIR}")
+endif()
+function(trigrasp_pkg_config name requires description)
+  file(CONFIGURE OUTPUT ${PROJECT_BINARY_DIR}/pkgconfig/${name}.pc @ONLY CONTENT [=[
+prefix=@TRIGRASP_PC_PREFIX@
+includedir=@TRIGRASP_PC_INCLUDEDIR@
+
+Name: @name@
+Description: @description@
+Version: @PROJECT_VERSION@
+Requires: @requires@
+Cflags: -std=c++20 -pthread -I${includedir}
+Libs: -pthread
+]=])
+  install(FILES ${PROJECT_BINARY_DIR}/pkgconfig/${name}.pc DESTINATION ${CMAKE_INSTALL_DATADIR}/pkgconfig)
+endfunction()
+trigrasp_pkg_config(trigrasp "eigen3 >= 3.4, nanoflann >= 1.4" "${PROJECT_DESCRIPTION}")
+trigrasp_pkg_config(trigrasp-ik "trigrasp = ${PROJECT_VERSION}, nlopt" "trigrasp's hand and arm IK and the planner")
+trigrasp_pkg_config(trigrasp-io "trigrasp = ${PROJECT_VERSION}, liblzf" "trigrasp's PCD reader")
+trigrasp_pkg_config(trigrasp-quality "trigrasp = ${PROJECT_VERSION}, qhull_r" "trigrasp's epsilon quality")
+trigrasp_pkg_config(trigrasp-urdf "trigrasp = ${PROJECT_VERSION}, urdfdom" "trigrasp's hands and arms from URDF")
+
 # ---- settings for trigrasp's own binaries ------------------------------------------------------
 add_library(trigrasp_project_options INTERFACE)
 target_compile_options(trigrasp_project_options INTERFACE -Wall -Wextra -Wpedantic
@@ -131,6 +168,14 @@ if(TRIGRASP_SANITIZE)
   target_compile_options(trigrasp_project_options INTERFACE
     -fsanitize=${TRIGRASP_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(trigrasp_project_options INTERFACE -fsanitize=${TRIGRASP_SANITIZE})
+endif()
+
+# trigrasp's own programs share one compiled iCub planner: the same source as
+# trigrasp::icub_planner, compiled once for all of them instead of once per program.
+if(TARGET trigrasp_ik)
+  add_library(trigrasp_icub_planner_once STATIC include/trigrasp/planner/icub_planner.cpp)
+  target_link_libraries(trigrasp_icub_planner_once PUBLIC trigrasp_ik trigrasp_project_options)
+  target_compile_definitions(trigrasp_icub_planner_once PUBLIC TRIGRASP_EXTERN_ICUB_PLANNER)
 endif()
 
 if(TRIGRASP_BUILD_EXAMPLES)

@@ -60,6 +60,6 @@ if(TARGET trigrasp_bench_hand_ik)
     message(STATUS "IPOPT not found (coinor-libipopt-dev): trigrasp_bench_hand_ik runs without its IPOPT comparison")
   endif()
 endif()
-trigrasp_plain_benchmark(trigrasp_bench_pipeline bench_pipeline.cpp ON trigrasp::io trigrasp::ik)         # the whole planner
-trigrasp_plain_benchmark(trigrasp_bench_budget bench_budget.cpp OFF trigrasp::ik)                         # the budget under load
-trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik)                     # judged on complete meshes
+trigrasp_plain_benchmark(trigrasp_bench_pipeline bench_pipeline.cpp ON trigrasp::io trigrasp::ik trigrasp_icub_planner_once)         # the whole planner
+trigrasp_plain_benchmark(trigrasp_bench_budget bench_budget.cpp OFF trigrasp::ik trigrasp_icub_planner_once)                         # the budget under load
+trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik trigrasp_icub_planner_once)                     # judged on complete meshes

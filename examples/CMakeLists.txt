@@ -1,4 +1,4 @@
 # The main example, installed as trigrasp-plan.
 add_executable(trigrasp-plan trigrasp_plan.cpp)
-target_link_libraries(trigrasp-plan PRIVATE trigrasp::io trigrasp::ik trigrasp::quality trigrasp_project_options)
+target_link_libraries(trigrasp-plan PRIVATE trigrasp::io trigrasp::ik trigrasp::quality trigrasp_icub_planner_once trigrasp_project_options)
 install(TARGETS trigrasp-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -31,7 +31,7 @@ add_executable(trigrasp_tests
   test_eval.cpp
   test_bad_input.cpp
   test_version.cpp)
-target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp::icub_planner doctest::doctest
+target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp_icub_planner_once doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/examples)
 target_compile_definitions(trigrasp_tests PRIVATE TRIGRASP_CMAKE_PROJECT_VERSION="${PROJECT_VERSION}")
@@ -40,7 +40,7 @@ doctest_discover_tests(trigrasp_tests)
 # Tests on the third-party data (../shared/data): their own executable, disabled, loudly, when
 # the data folder is missing, so that a missing folder never passes for a green run.
 add_executable(trigrasp_data_tests test_main.cpp test_data_force_closure.cpp test_data_io.cpp test_data_urdf.cpp test_data_eval.cpp)
-target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp::icub_planner doctest::doctest
+target_link_libraries(trigrasp_data_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp_icub_planner_once doctest::doctest
   trigrasp_project_options)
 target_include_directories(trigrasp_data_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(trigrasp_data_tests PRIVATE TRIGRASP_TEST_DATA_DIR="${TRIGRASP_DATA_DIR}")
@@ -72,6 +72,24 @@ target_link_libraries(trigrasp_compile_fail_not_a_searcher PRIVATE trigrasp::ik)
 add_test(NAME compile_fail.not_a_searcher
   COMMAND ${CMAKE_COMMAND} --build ${CMAKE_BINARY_DIR} --target trigrasp_compile_fail_not_a_searcher)
 set_tests_properties(compile_fail.not_a_searcher PROPERTIES PASS_REGULAR_EXPRESSION "this type is not a triplet searcher")
+
+# The planner through clang's eyes, where clang is installed: clang rejects some lines GCC takes.
+find_program(TRIGRASP_CLANGXX clang++)
+if(TRIGRASP_CLANGXX)
+  get_target_property(_eigen_includes Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+  get_target_property(_nlopt_includes NLopt::nlopt INTERFACE_INCLUDE_DIRECTORIES)
+  set(_clang_includes)
+  foreach(dir IN LISTS _eigen_includes _nlopt_includes)
+    if(dir AND NOT dir STREQUAL "/usr/include")  # -isystem /usr/include hides libstdc++'s include_next
+      list(APPEND _clang_includes -isystem ${dir})
+    endif()
+  endforeach()
+  add_test(NAME clang.planner_compiles
+    COMMAND ${TRIGRASP_CLANGXX} -std=c++20 -fsyntax-only -Wall -Wextra -Wpedantic -Werror -I${PROJECT_SOURCE_DIR}/include
+      ${_clang_includes} ${CMAKE_CURRENT_SOURCE_DIR}/clang/planner.cpp)
+else()
+  message(STATUS "clang++ not found: the clang.planner_compiles test is not run")
+endif()
 
 # Install into a temporary prefix, then build and run a small consumer with find_package.
 add_test(NAME package.install_and_consume

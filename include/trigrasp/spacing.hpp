@@ -19,6 +19,8 @@ struct SpacingLimits {
   double max_pair = 0.08;            ///< metres: the hand cannot span more
   double closest_pair_below = 0.06;  ///< metres: at least one pair this close (inf: no such rule)
 
+  bool operator==(const SpacingLimits&) const = default;
+
   bool admits(const Triplet& t) const {
     double closest = std::numeric_limits<double>::infinity();
     for (const auto& [i, j] : kTripletPairs) {

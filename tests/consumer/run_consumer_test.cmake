@@ -17,3 +17,25 @@ run(${CMAKE_COMMAND} -S ${CONSUMER_SOURCE_DIR} -B ${WORK_DIR}/build -G ${GENERAT
 run(${CMAKE_COMMAND} --build ${WORK_DIR}/build)
 run(${WORK_DIR}/build/consumer)
 run(${WORK_DIR}/build/plan_consumer)
+
+# The same install used without CMake, through its pkg-config file.
+find_program(PKG_CONFIG_EXECUTABLE NAMES pkgconf pkg-config)
+if(NOT PKG_CONFIG_EXECUTABLE)
+  message(FATAL_ERROR "pkg-config not found (apt-get install pkgconf): the installed trigrasp.pc is not checked")
+endif()
+set(ENV{PKG_CONFIG_PATH} ${prefix}/share/pkgconfig)
+execute_process(COMMAND ${PKG_CONFIG_EXECUTABLE} --variable=includedir trigrasp OUTPUT_VARIABLE pc_includedir
+  OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
+file(REAL_PATH "${pc_includedir}" pc_includedir)
+file(REAL_PATH "${prefix}/include" prefix_includedir)
+if(NOT rc EQUAL 0 OR NOT pc_includedir STREQUAL prefix_includedir)
+  message(FATAL_ERROR "trigrasp.pc's includedir is '${pc_includedir}' (${rc}), not the install's ${prefix_includedir}")
+endif()
+execute_process(COMMAND ${PKG_CONFIG_EXECUTABLE} --cflags --libs trigrasp OUTPUT_VARIABLE pc_flags
+  OUTPUT_STRIP_TRAILING_WHITESPACE COMMAND_ERROR_IS_FATAL ANY)
+separate_arguments(pc_flags UNIX_COMMAND "${pc_flags}")
+run(${CXX_COMPILER} -O1 ${CONSUMER_SOURCE_DIR}/pkgconfig.cpp ${pc_flags} -o ${WORK_DIR}/pkgconfig_consumer)
+run(${WORK_DIR}/pkgconfig_consumer)
+foreach(component ik io quality urdf)
+  run(${PKG_CONFIG_EXECUTABLE} --exists --print-errors trigrasp-${component})
+endforeach()

@@ -9,6 +9,7 @@
 // Frames: root (x backwards, y right, z up); metres, radians, seconds.
 #pragma once
 
+#include "../detail/tuple.hpp"
 #include "../planner/planner.hpp"
 #include "../search/search.hpp"
 #include "../sensor/mesh_view.hpp"
@@ -99,16 +100,6 @@ struct NoShapeCost {
   double operator()(const Triplet&, double, int) const { return 0.0; }
 };
 
-namespace detail {
-/// Calls f(manipulator) for the manipulator at `index` of the tuple.
-template <std::size_t I = 0, class Tuple, class F>
-void with_manipulator(const Tuple& t, std::size_t index, F&& f) {
-  if constexpr (I < std::tuple_size_v<Tuple>) {
-    if (index == I) f(std::get<I>(t));
-    else with_manipulator<I + 1>(t, index, f);
-  }
-}
-}  // namespace detail
 
 /// A shared view's placement (../shared/data/views/<object>_v<k>.json): the mesh it shows (path
 /// under the data folder) and the transform from mesh coordinates to the root frame.
@@ -203,14 +194,14 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       JudgeOptions jo = options.judge;
       jo.mu = options.mu;
       jo.arm = po.arm.ik;
-      detail::with_manipulator(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
+      detail::visit_at(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
       // The best grasp, r.grasps' first, is judged already.
       for (std::size_t i = 0; options.judge_candidates && i < r.grasps.size(); ++i) {
         const Grasp& c = r.grasps[i];
         if (!c.hand_ik_success || !c.reachable) continue;
         bool passes = t.success;
-        if (i > 0) detail::with_manipulator(manipulators, c.manipulator, [&](const auto& m) { passes = judge(c, m, truth, jo).success(); });
+        if (i > 0) detail::visit_at(manipulators, c.manipulator, [&](const auto& m) { passes = judge(c, m, truth, jo).success(); });
         ++t.candidates;
         t.candidates_clear += c.clear;
         t.candidates_passing += passes;

@@ -43,6 +43,7 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <concepts>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -62,7 +63,12 @@ class HandIk {
   using Solution = HandIkSolution<N>;
   using Joints = Eigen::Matrix<double, N, 1>;
 
-  explicit HandIk(H hand = H{}, HandIkOptions options = {}, LocalSolver solver = LocalSolver{})
+  /// A hand without a default constructor (the iCub's: its side is a value) makes HandIk not
+  /// default-constructible rather than a hard error where a library asks (std::tuple does).
+  HandIk()
+    requires std::default_initializable<H>
+      : HandIk(H{}) {}
+  explicit HandIk(H hand, HandIkOptions options = {}, LocalSolver solver = LocalSolver{})
       : hand_(std::move(hand)), options_(options), solver_(std::move(solver)) {
     require_hand_model<H>();
     options_.validate();

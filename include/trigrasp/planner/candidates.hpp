@@ -8,6 +8,7 @@
 #pragma once
 
 #include "../costs.hpp"
+#include "../detail/tuple.hpp"
 #include "../search/contact_set.hpp"
 #include "../search/search.hpp"
 #include "../spacing.hpp"
@@ -126,35 +127,24 @@ struct HandGroup {
   std::vector<int> shapes;                ///< the shapes searched for it
 };
 
-inline bool same_spacing(const SpacingLimits& a, const SpacingLimits& b) {
-  return a.min_pair == b.min_pair && a.max_pair == b.max_pair && a.closest_pair_below == b.closest_pair_below;
-}
-
 /// The groups of `manipulators` (a tuple), in the order of their first hand. `shapes`: the
 /// shapes asked for (empty: those the group's hands realise).
 template <class Manipulators>
 std::vector<HandGroup> group_hands(const Manipulators& manipulators, const std::vector<int>& shapes) {
   std::vector<HandGroup> groups;
   std::vector<std::array<bool, 4>> realised;
-  std::size_t m = 0;
-  std::apply(
-      [&](const auto&... man) {
-        auto add = [&](const auto& hand) {
-          const double area = hand.max_triangle_area();
-          const SpacingLimits spacing = hand.spacing();
-          auto it = std::find_if(groups.begin(), groups.end(),
-                                 [&](const HandGroup& g) { return g.max_triangle_area == area && same_spacing(g.spacing, spacing); });
-          if (it == groups.end()) {
-            groups.push_back(HandGroup{area, spacing, {}, {}});
-            realised.push_back({false, false, false, false});
-            it = groups.end() - 1;
-          }
-          it->manipulators.push_back(m++);
-          for (int s = 0; s <= 3; ++s) realised[static_cast<std::size_t>(it - groups.begin())][static_cast<std::size_t>(s)] |= hand.can_realise(s);
-        };
-        (add(man.hand), ...);
-      },
-      manipulators);
+  detail::for_each_indexed(manipulators, [&](std::size_t m, const auto& man) {
+    const double area = man.hand.max_triangle_area();
+    const SpacingLimits spacing = man.hand.spacing();
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const HandGroup& g) { return g.max_triangle_area == area && g.spacing == spacing; });
+    if (it == groups.end()) {
+      groups.push_back(HandGroup{area, spacing, {}, {}});
+      realised.push_back({false, false, false, false});
+      it = groups.end() - 1;
+    }
+    it->manipulators.push_back(m);
+    for (int s = 0; s <= 3; ++s) realised[static_cast<std::size_t>(it - groups.begin())][static_cast<std::size_t>(s)] |= man.hand.can_realise(s);
+  });
   for (std::size_t g = 0; g < groups.size(); ++g) {
     groups[g].shapes = shapes;
     if (!shapes.empty()) continue;

@@ -17,12 +17,14 @@
 namespace trigrasp {
 
 /// A hand on an arm. `palm_in_end_effector`: the hand's palm frame in the arm's end-effector
-/// frame (identity for the iCub, whose arm ends at the hand frame).
+/// frame (identity for the iCub, whose arm ends at the hand frame). No default member
+/// initialisers for the hand and the arm: the iCub's have no default constructor (the side is a
+/// value), and an aggregate initialiser that leaves one out value-initialises it anyway.
 template <class Hand, class Arm>
 struct Manipulator {
   std::string label;
-  Hand hand = Hand();
-  Arm arm = Arm();
+  Hand hand;
+  Arm arm;
   Eigen::Isometry3d palm_in_end_effector = Eigen::Isometry3d::Identity();
 };
 

@@ -19,6 +19,7 @@
 
 #include "../costs.hpp"
 #include "../detail/parallel.hpp"
+#include "../detail/tuple.hpp"
 #include "../search/dpso.hpp"
 #include "../search/shapes.hpp"
 #include "candidates.hpp"
@@ -99,7 +100,6 @@ class PlanRun {
   using SizeCost = typename Policies::size_cost_type;
   using ShapeCost = typename Policies::shape_cost_type;
   using HandIks = planner_hand_iks_t<Policies, Manipulators...>;
-  static constexpr std::size_t kManipulators = sizeof...(Manipulators);
 
   // It points into itself (the searched sets into the front end and the mirrors): never copied.
   PlanRun(const PlanRun&) = delete;
@@ -277,16 +277,10 @@ class PlanRun {
   // The labels of a hand group's manipulators, for a reason that names them.
   std::string group_label(std::size_t g) const {
     std::string label;
-    std::size_t m = 0;
-    std::apply(
-        [&](const auto&... man) {
-          auto add = [&](const auto& one) {
-            const auto& ms = groups_[g].manipulators;
-            if (std::find(ms.begin(), ms.end(), m++) != ms.end()) label += (label.empty() ? "" : ", ") + one.label;
-          };
-          (add(man), ...);
-        },
-        manipulators_);
+    const auto& ms = groups_[g].manipulators;
+    for_each_indexed(manipulators_, [&](std::size_t m, const auto& man) {
+      if (std::find(ms.begin(), ms.end(), m) != ms.end()) label += (label.empty() ? "" : ", ") + man.label;
+    });
     return label;
   }
 
@@ -347,10 +341,9 @@ class PlanRun {
       const double left = clock_.remaining();
       if (left <= 0.0) return;
       const Task& t = tasks_[task];
-      [&]<std::size_t... I>(std::index_sequence<I...>) {
-        ((I == t.manipulator ? solve_task(std::get<I>(manipulators_), std::get<I>(hand_iks_), t, ctx, left, chase_reach, records_[task]) : void()),
-         ...);
-      }(std::index_sequence_for<Manipulators...>{});
+      for_each_indexed(manipulators_, [&](auto m, const auto& man) {
+        if (m == t.manipulator) solve_task(man, std::get<decltype(m)::value>(hand_iks_), t, ctx, left, chase_reach, records_[task]);
+      });
     });
   }
 

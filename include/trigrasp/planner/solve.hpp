@@ -189,8 +189,7 @@ class TaskSolve {
     auto solve = [&](bool clearance) {
       return solve_hand_arm(man_.hand, man_.arm, man_.palm_in_end_effector, triplet_, g.contact_of_finger, ctx_.object,
                             typename ArmIk<std::decay_t<decltype(man_.arm)>>::Joints(g.arm_joints),
-                            typename HandIk<manipulator_hand_t<M>>::Joints(g.hand_joints), ctx_.options.hand_ik,
-                            std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())),
+                            typename HandIk<manipulator_hand_t<M>>::Joints(g.hand_joints), ctx_.options.hand_ik, budget(),
                             clearance ? hand_ik_.clearance_for(ctx_.object) : decltype(hand_ik_.clearance_for(ctx_.object)){}, ctx_.surface);
     };
     auto j = solve(ctx_.options.hand_ik.phalanx_clearance);
