@@ -9,6 +9,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <bit>
+#include <cstdint>
+#include <cstring>
+#include <string>
 #include <stdexcept>
 #include <limits>
 #include <span>
@@ -36,7 +40,7 @@ static_assert(Point3<Eigen::Vector3f> && Point3<Eigen::Vector3d> && Point3<std::
 static_assert(Point3<PclLikePoint>);
 static_assert(!Point3<int> && !Point3<std::array<float, 2>>);
 static_assert(PointCloud<std::vector<Eigen::Vector3f>> && PointCloud<Eigen::Matrix3Xd>);
-static_assert(PointCloud<RowMajorN3f> && PointCloud<StridedCloudView<double>>);
+static_assert(PointCloud<RowMajorN3f> && PointCloud<StridedCloudView<double>> && PointCloud<PointCloud2View>);
 static_assert(PointCloud<std::span<const PclLikePoint>> && PointCloud<Eigen::Map<const Eigen::Matrix3Xf>>);
 static_assert(!PointCloud<NotACloud> && !PointCloud<std::vector<int>> && !PointCloud<Eigen::Matrix2Xf>);
 
@@ -77,6 +81,84 @@ TEST_CASE("a strided view reads packed triples with a stride") {
   const std::vector<double> xyzw = {1, 2, 3, 99, 4, 5, 6, 99};
   const auto view = StridedCloudView<double>::packed(xyzw.data(), 2, 4 * sizeof(double));
   CHECK(cloud_point(view, 1) == Eigen::Vector3d(4, 5, 6));
+}
+
+namespace {
+// Shaped as ROS's sensor_msgs/PointCloud2 and PointField (ROS 1 and 2 have these members).
+struct FakeField {
+  std::string name;
+  std::uint32_t offset;
+  std::uint8_t datatype;
+  std::uint32_t count;
+};
+struct FakeCloud2 {
+  std::uint32_t height = 1, width = 0;
+  std::vector<FakeField> fields;
+  std::uint8_t is_bigendian = 0;
+  std::uint32_t point_step = 0, row_step = 0;
+  std::vector<std::uint8_t> data;
+};
+}  // namespace
+
+TEST_CASE("a PointCloud2 view reads a message's fields in place: any offset and type, padded rows, either byte order") {
+  // 3 x 2 organised points, little-endian: x int16 (millimetres would be scaled by the caller;
+  // here the raw value), y uint8, z float64, a float32 intensity first; rows padded by 4 bytes.
+  FakeCloud2 msg;
+  msg.width = 3;
+  msg.height = 2;
+  msg.point_step = 16;
+  msg.row_step = 3 * 16 + 4;
+  msg.fields = {{"intensity", 0, 7, 1}, {"x", 4, 3, 1}, {"y", 6, 2, 1}, {"z", 8, 8, 1}};
+  msg.data.assign(std::size_t(msg.row_step) * msg.height, 0xEE);
+  std::vector<Eigen::Vector3d> copied;
+  for (std::uint32_t row = 0; row < 2; ++row) {
+    for (std::uint32_t col = 0; col < 3; ++col) {
+      const std::int16_t x = static_cast<std::int16_t>(-100 * (row * 3 + col) - 7);
+      const std::uint8_t y = static_cast<std::uint8_t>(200 + col);
+      const double z = 0.25 * row - 0.125 * col;
+      std::uint8_t* p = msg.data.data() + row * msg.row_step + col * msg.point_step;
+      std::memcpy(p + 4, &x, 2);
+      std::memcpy(p + 6, &y, 1);
+      std::memcpy(p + 8, &z, 8);
+      copied.emplace_back(x, y, z);
+    }
+  }
+  if (std::endian::native == std::endian::big) msg.is_bigendian = 1;
+  const PointCloud2View view = PointCloud2View::of(msg);
+  REQUIRE(cloud_size(view) == copied.size());
+  for (std::size_t i = 0; i < copied.size(); ++i) CHECK(cloud_point(view, i) == copied[i]);
+  // In place: a change to the buffer is seen.
+  const double moved = 0.5;
+  std::memcpy(msg.data.data() + msg.row_step + 8, &moved, 8);
+  CHECK(cloud_point(view, 3).z() == 0.5);
+
+  // The big-endian buffer of the point-type tests, against the points it was made from.
+  const std::vector<Eigen::Vector3d> points{{0.1, -0.2, 0.3}, {1.5, 2.5, -3.5}, {-0.0625, 0.125, 4.0}, {7, 8, 9}};
+  const auto big = test::Make<test::BigEndianCloud2>::from(points);
+  const PointCloud2View big_view = big.view();
+  REQUIRE(cloud_size(big_view) == points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) CHECK(cloud_point(big_view, i) == points[i].cast<float>().cast<double>());
+}
+
+TEST_CASE("a PointCloud2 view refuses a buffer it cannot read, naming what is wrong") {
+  const std::vector<std::uint8_t> bytes(64, 0);
+  const std::vector<PointField> xyz{{"x", 0, PointFieldType::Float32, 1}, {"y", 4, PointFieldType::Float32, 1}, {"z", 8, PointFieldType::Float32, 1}};
+  auto make = [&](std::size_t size, std::uint32_t width, std::uint32_t height, std::uint32_t step, std::uint32_t row, std::vector<PointField> f) {
+    return PointCloud2View(bytes.data(), size, width, height, step, row, false, f);
+  };
+  CHECK_NOTHROW(make(64, 4, 1, 16, 64, xyz));
+  CHECK_THROWS_WITH_AS(make(63, 4, 1, 16, 64, xyz), doctest::Contains("data_bytes"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(make(64, 4, 1, 16, 60, xyz), doctest::Contains("row_step"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(make(64, 4, 1, 10, 64, xyz), doctest::Contains("point_step"), std::invalid_argument);
+  auto no_z = xyz;
+  no_z.pop_back();
+  CHECK_THROWS_WITH_AS(make(64, 4, 1, 16, 64, no_z), doctest::Contains("z"), std::invalid_argument);
+  auto counted = xyz;
+  counted[1].count = 3;
+  CHECK_THROWS_WITH_AS(make(64, 4, 1, 16, 64, counted), doctest::Contains("count"), std::invalid_argument);
+  auto unknown = xyz;
+  unknown[0].datatype = static_cast<PointFieldType>(9);
+  CHECK_THROWS_WITH_AS(make(64, 4, 1, 16, 64, unknown), doctest::Contains("datatype"), std::invalid_argument);
 }
 
 TEST_CASE_TEMPLATE("kd-tree radius search and nearest neighbour agree with brute force", C, TRIGRASP_TEST_CLOUD_TYPES) {

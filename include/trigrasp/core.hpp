@@ -11,6 +11,7 @@
 #include "random.hpp"
 #include "cloud/point_traits.hpp"
 #include "cloud/cloud_traits.hpp"
+#include "cloud/point_cloud2.hpp"
 #include "cloud/kdtree.hpp"
 #include "normals.hpp"
 #include "sampling.hpp"

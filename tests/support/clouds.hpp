@@ -4,10 +4,13 @@
 #pragma once
 
 #include <trigrasp/cloud/cloud_traits.hpp>
+#include <trigrasp/cloud/point_cloud2.hpp>
 
 #include <Eigen/Core>
 
 #include <array>
+#include <bit>
+#include <cstdint>
 #include <cmath>
 #include <cstring>
 #include <numbers>
@@ -32,6 +35,32 @@ struct InterleavedBuffer {
     return StridedCloudView<float>::fields(bytes.data(), count, kStep, 0, 4, 8);
   }
 };
+
+/// A PointCloud2-shaped buffer unlike the machine's: big-endian, z before x, y a float64, an
+/// rgb field between them, two rows (when the count is even) each padded by 8 bytes.
+struct BigEndianCloud2 {
+  std::vector<unsigned char> bytes;
+  std::uint32_t width = 0, height = 0;
+  static constexpr std::uint32_t kStep = 24, kPad = 8;
+  std::uint32_t row_step() const { return width * kStep + kPad; }
+  PointCloud2View view() const {
+    const std::vector<PointField> fields{{"z", 0, PointFieldType::Float32, 1}, {"rgb", 4, PointFieldType::Float32, 1},
+                                         {"y", 8, PointFieldType::Float64, 1}, {"x", 16, PointFieldType::Float32, 1}};
+    return PointCloud2View(bytes.data(), bytes.size(), width, height, kStep, row_step(), true, fields);
+  }
+};
+
+/// Writes `value` at `out` in big-endian byte order.
+template <class T>
+void put_big_endian(unsigned char* out, T value) {
+  unsigned char b[sizeof(T)];
+  std::memcpy(b, &value, sizeof(T));
+  if constexpr (std::endian::native == std::endian::little) {
+    for (std::size_t k = 0; k < sizeof(T); ++k) out[k] = b[sizeof(T) - 1 - k];
+  } else {
+    std::memcpy(out, b, sizeof(T));
+  }
+}
 
 inline std::vector<Eigen::Vector3d> rounded_to_float(const std::vector<Eigen::Vector3d>& points) {
   std::vector<Eigen::Vector3d> out;
@@ -111,12 +140,30 @@ struct Make<InterleavedBuffer> {
   }
 };
 
+template <>
+struct Make<BigEndianCloud2> {
+  static BigEndianCloud2 from(const std::vector<Eigen::Vector3d>& p) {
+    BigEndianCloud2 c;
+    c.height = p.size() % 2 == 0 && !p.empty() ? 2 : 1;
+    c.width = static_cast<std::uint32_t>(p.size() / c.height);
+    c.bytes.assign(std::size_t(c.height) * c.row_step(), 0xCD);  // rgb and padding: junk the reader must skip
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      unsigned char* point = c.bytes.data() + (i / c.width) * c.row_step() + (i % c.width) * BigEndianCloud2::kStep;
+      put_big_endian(point + 0, float(p[i].z()));
+      put_big_endian(point + 8, double(float(p[i].y())));
+      put_big_endian(point + 16, float(p[i].x()));
+    }
+    return c;
+  }
+};
+
 /// What the algorithms are given for a representation: itself, or the view of a raw buffer.
 template <class C>
 const C& as_cloud(const C& c) {
   return c;
 }
 inline StridedCloudView<float> as_cloud(const InterleavedBuffer& b) { return b.view(); }
+inline PointCloud2View as_cloud(const BigEndianCloud2& c) { return c.view(); }
 
 /// Angle between two unit vectors, radians.
 inline double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
@@ -131,4 +178,4 @@ inline double degrees(double radians) { return radians * 180.0 / std::numbers::p
 #define TRIGRASP_TEST_CLOUD_TYPES                                                                    \
   std::vector<Eigen::Vector3d>, std::vector<Eigen::Vector3f>, std::vector<std::array<float, 3>>,     \
       std::vector<trigrasp::test::PclLikePoint>, Eigen::Matrix3Xf, Eigen::Matrix3Xd,                 \
-      trigrasp::test::RowMajorN3f, trigrasp::test::InterleavedBuffer
+      trigrasp::test::RowMajorN3f, trigrasp::test::InterleavedBuffer, trigrasp::test::BigEndianCloud2
