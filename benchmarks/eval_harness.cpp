@@ -17,7 +17,7 @@
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
 //                                    [--mirror-outset M] [--mirror-from-seen] [--pad-standoff S] [--no-defer]
-//                                    [--thorough]
+//                                    [--thorough] [--hand icub|barrett|robotiq]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -64,6 +64,8 @@
 #include "shared_data.hpp"
 
 #include <trigrasp/eval/harness.hpp>
+#include <trigrasp/hand/barrett_hand.hpp>
+#include <trigrasp/hand/urdf_hand.hpp>
 #include <trigrasp/io/obj.hpp>
 
 #include <cstdio>
@@ -73,12 +75,42 @@
 
 using namespace trigrasp;
 
+namespace {
+
+// The Robotiq 3-finger from its URDF (../shared/data/urdf), its realistic joint limits (the file's
+// are placeholders; data/README.md), on a free-floating palm.
+UrdfHand robotiq_hand(const std::string& data_dir) {
+  UrdfHandOptions o;
+  o.name = "robotiq-3f";
+  o.palm_link = "palm";
+  o.tip_links = {"finger_1_link_3", "finger_2_link_3", "finger_middle_link_3"};
+  for (const char* f : {"finger_1", "finger_2", "finger_middle"}) {
+    o.limits.push_back({std::string(f) + "_joint_1", 0.0, 1.2217});
+    o.limits.push_back({std::string(f) + "_joint_2", 0.0, 1.5708});
+    o.limits.push_back({std::string(f) + "_joint_3", -0.6632, 1.0471});
+  }
+  o.limits.push_back({"palm_finger_1_joint", -0.16, 0.25});
+  o.limits.push_back({"palm_finger_2_joint", -0.25, 0.16});
+  return UrdfHand::from_file((std::filesystem::path(data_dir) / "urdf" / "robotiq-3f-gripper_articulated.urdf").string(), o);
+}
+
+}  // namespace
+
 
 int main(int argc, char** argv) {
   std::string data_dir = TRIGRASP_BENCH_DATA_DIR, only;
   eval::HarnessOptions options;
   bool list_trials = false;
+  std::string hand = "icub";
   for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--hand") && i + 1 < argc) {
+      hand = argv[++i];
+      if (hand != "icub" && hand != "barrett" && hand != "robotiq") {
+        std::fprintf(stderr, "--hand icub|barrett|robotiq\n");
+        return 2;
+      }
+      continue;
+    }
     if (!std::strcmp(argv[i], "--views") && i + 1 < argc) options.views = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) options.seeds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
@@ -141,12 +173,24 @@ int main(int argc, char** argv) {
     if (!only.empty() && only.find("," + object + ",") == std::string::npos) continue;
     const eval::ViewPlacement placement = eval::read_view_placement((pcd.parent_path() / (stem + ".json")).string());
     const io::TriangleMesh mesh = io::read_obj((std::filesystem::path(data_dir) / placement.mesh).string());
-    const auto trials = eval::evaluate_object(object, mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
+    std::vector<eval::Trial> trials;
+    if (hand == "barrett")
+      trials = eval::evaluate_object(object, mesh.vertices, mesh.triangles, placement.mesh_to_root,
+                                     std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, {}, Eigen::Isometry3d::Identity()}), options);
+    else if (hand == "robotiq")
+      trials = eval::evaluate_object(object, mesh.vertices, mesh.triangles, placement.mesh_to_root,
+                                     std::make_tuple(Manipulator<UrdfHand, NoArm>{"robotiq", robotiq_hand(data_dir), {}, Eigen::Isometry3d::Identity()}),
+                                     options);
+    else
+      trials = eval::evaluate_object(object, mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
     std::fprintf(stderr, "%s: %zu trials\n", object.c_str(), trials.size());
     all.insert(all.end(), trials.begin(), trials.end());
   }
-  std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, iCub (both hands and arms), phalanx clearance %s\n\n",
-              options.views, options.seeds, options.mu, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
+  const char* hands = hand == "barrett"   ? "Barrett BH8-280 on a free-floating palm"
+                      : hand == "robotiq" ? "Robotiq 3-finger (URDF) on a free-floating palm"
+                                          : "iCub (both hands and arms)";
+  std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, %s, phalanx clearance %s\n\n", options.views,
+              options.seeds, options.mu, hands, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
   std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
   if (list_trials) std::printf("\nEvery trial:\n\n%s", eval::trial_table(all).c_str());
   if (options.judge_candidates) std::printf("\nEvery usable grasp the planner solved, judged on the mesh:\n\n%s", eval::candidate_table(all).c_str());

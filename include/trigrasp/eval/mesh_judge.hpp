@@ -224,7 +224,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
   Judgement j;
   const Hand& hand = manipulator.hand;
   const typename HandIk<Hand>::Joints q = g.hand_joints;
-  j.joint_limits = q.size() == Hand::kActuatedJoints && (q.array() >= hand.lower_limits().array() - 1e-9).all() &&
+  j.joint_limits = q.size() == hand.lower_limits().size() && (q.array() >= hand.lower_limits().array() - 1e-9).all() &&
                    (q.array() <= hand.upper_limits().array() + 1e-9).all();
   Eigen::Isometry3d palm = g.palm_in_root;
   j.manipulability = 1.0;
