@@ -176,6 +176,7 @@ if(TARGET trigrasp_ik)
   add_library(trigrasp_icub_planner_once STATIC include/trigrasp/planner/icub_planner.cpp)
   target_link_libraries(trigrasp_icub_planner_once PUBLIC trigrasp_ik trigrasp_project_options)
   target_compile_definitions(trigrasp_icub_planner_once PUBLIC TRIGRASP_EXTERN_ICUB_PLANNER)
+  set_target_properties(trigrasp_icub_planner_once PROPERTIES POSITION_INDEPENDENT_CODE ON)  # the Python module links it
 endif()
 
 if(TRIGRASP_BUILD_EXAMPLES)

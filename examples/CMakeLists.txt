@@ -2,3 +2,9 @@
 add_executable(trigrasp-plan trigrasp_plan.cpp)
 target_link_libraries(trigrasp-plan PRIVATE trigrasp::io trigrasp::ik trigrasp::quality trigrasp_icub_planner_once trigrasp_project_options)
 install(TARGETS trigrasp-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# The Python module (examples/python), on request: it needs pybind11 and numpy.
+option(TRIGRASP_BUILD_PYTHON "Build the trigrasp Python module (Debian: pybind11-dev python3-dev python3-numpy)" OFF)
+if(TRIGRASP_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()

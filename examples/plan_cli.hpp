@@ -156,14 +156,23 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
                            std::to_string(v[2 * k]) + " > " + std::to_string(v[2 * k + 1]) + ")");
       }
       c.crop = Eigen::AlignedBox3d(Eigen::Vector3d(v[0], v[2], v[4]), Eigen::Vector3d(v[1], v[3], v[5]));
-    } else if (a == "--cloud-to-root") {
+    } else if (a == "--cloud-to-root" || a == "--cloud-to-root-xyzw") {
+      // w first (Eigen's order) or, with -xyzw, w last (ROS and tf2's).
+      const bool w_last = a == "--cloud-to-root-xyzw";
       double v[7];
       for (double& x : v) x = real(a, -kBig, kBig);
-      const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
-      if (!(q.norm() > 1e-9)) throw UsageError("--cloud-to-root x y z qw qx qy qz: the quaternion is zero");
+      const Eigen::Quaterniond q = w_last ? Eigen::Quaterniond(v[6], v[3], v[4], v[5]) : Eigen::Quaterniond(v[3], v[4], v[5], v[6]);
+      if (!(q.norm() > 1e-9)) throw UsageError(a + (w_last ? " x y z qx qy qz qw" : " x y z qw qx qy qz") + ": the quaternion is zero");
       o.cloud_to_root = Eigen::Isometry3d::Identity();
       o.cloud_to_root.translation() << v[0], v[1], v[2];
       o.cloud_to_root.linear() = q.normalized().toRotationMatrix();
+    } else if (a == "--approach") {
+      o.approach.distance = real(a, 0.0, 0.5, true);
+    } else if (a == "--no-approach") {
+      o.approach.enabled = false;
+    } else if (a == "--frame") {
+      o.root_frame = value(a);
+      if (o.root_frame.empty()) throw UsageError("--frame needs the root frame's name");
     } else if (a == "--viewpoint") {
       Eigen::Vector3d p;
       for (int k = 0; k < 3; ++k) p[k] = real(a, -kBig, kBig);

@@ -79,25 +79,19 @@ void print_help() {
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
       "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
+      "  --cloud-to-root-xyzw x y z qx qy qz qw   the same with the quaternion w last (ROS, tf2)\n"
+      "  --frame NAME        the root frame's name, written in the JSON (default root_link)\n"
+      "  --approach D        metres the pre-grasp backs the palm off along the approach (default 0.05)\n"
+      "  --no-approach       no pre-grasp and no approach check\n"
       "  --viewpoint x y z   sensor position in the cloud frame, orients the normals\n"
       "                      (default: the PCD's VIEWPOINT, else the cloud frame's origin)\n"
-      "  --json FILE         write the result as JSON (schema trigrasp-plan/1); '-': to standard\n"
+      "  --json FILE         write the result as JSON (schema trigrasp-plan/2); '-': to standard\n"
       "                      output, the text report then going to standard error\n"
       "  --svg FILE          write a picture: three orthographic views and one oblique view\n"
       "  --help              this text\n"
       "Whole numbers (--seed, --triplets, --threads, --reserve, --ik-starts) take digits only;\n"
       "every number is checked against its range. Files are written whole or not at all.\n"
       "Exit status: 0 a grasp, 3 no grasp, 1 an input or output error, 2 a usage error.\n");
-}
-
-template <class Hand>
-std::vector<Capsule> capsules_in_root(const Hand& hand, const Grasp& g) {
-  std::vector<Capsule> out = hand.capsules(g.hand_joints);
-  for (auto& c : out) {
-    c.a = g.palm_in_root * c.a;
-    c.b = g.palm_in_root * c.b;
-  }
-  return out;
 }
 
 }  // namespace
@@ -208,6 +202,14 @@ int main(int argc, char** argv) {
     std::fprintf(report, "  palm at (%.4f, %.4f, %.4f) m; arm reaches it within %.2f mm and %.4f rad.\n",
                  g.palm_in_root.translation().x(), g.palm_in_root.translation().y(), g.palm_in_root.translation().z(),
                  g.arm_position_error * 1e3, g.arm_orientation_error);
+    if (g.clear) std::fprintf(report, "  clear of the completed object (within %.1f mm).\n", options.ranking.max_intrusion * 1e3);
+    else std::fprintf(report, "  NOT clear: the hand goes %.1f mm into the completed object.\n", g.intrusion * 1e3);
+    const PreGrasp& pre = g.pre_grasp;
+    if (pre.planned)
+      std::fprintf(report, "  pre-grasp %.0f mm back along (%.3f, %.3f, %.3f): approach %s%s%s\n", options.approach.distance * 1e3,
+                   pre.approach_direction.x(), pre.approach_direction.y(), pre.approach_direction.z(), pre.clear ? "clear" : "blocked",
+                   pre.reason.empty() ? "" : ": ", pre.reason.c_str());
+    else std::fprintf(report, "  no pre-grasp: %s\n", pre.reason.empty() ? "approach planning is off" : pre.reason.c_str());
   } else {
     std::fprintf(report, "No grasp (stage: %s): %s\n", to_string(result.failed_stage), result.reason.c_str());
   }
@@ -229,20 +231,8 @@ int main(int argc, char** argv) {
       for (const auto& p : cloud) scene.cloud.push_back(options.cloud_to_root * p.cast<double>());
       const auto sample = voxel_sample(cloud, options.front_end.voxel_leaf);
       for (const auto i : sample.indices) scene.sampled.push_back(options.cloud_to_root * cloud[i].cast<double>());
-      if (result.found()) {
-        const Grasp& g = result.best();
-        scene.grasp = g;
-        if (hand == "barrett")
-          scene.hand = capsules_in_root(BarrettHand{}, g);
-        else if (hand == "icub-v2.5" && g.manipulator == 0)
-          scene.hand = capsules_in_root(IcubHand<Side::Right, IcubHandVersion::V2_5>{}, g);
-        else if (hand == "icub-v2.5")
-          scene.hand = capsules_in_root(IcubHand<Side::Left, IcubHandVersion::V2_5>{}, g);
-        else if (g.manipulator == 0)
-          scene.hand = capsules_in_root(IcubRightHand{}, g);
-        else
-          scene.hand = capsules_in_root(IcubLeftHand{}, g);
-      }
+      scene.max_intrusion = options.ranking.max_intrusion;
+      if (result.found()) scene.grasp = result.best();  // drawn with its hand_capsules
       io::write_file_atomically(svg_path, io::to_svg(scene));
       std::fprintf(report, "Wrote %s\n", svg_path.c_str());
     }

@@ -28,6 +28,8 @@ add_executable(trigrasp_tests
   test_completion.cpp
   test_planner.cpp
   test_planner_policies.cpp
+  test_report.cpp
+  test_approach.cpp
   test_eval.cpp
   test_bad_input.cpp
   test_version.cpp)
@@ -110,6 +112,14 @@ if(TARGET trigrasp-plan)
   add_test(NAME cli.bad_input
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
       -DSANITIZE=${TRIGRASP_SANITIZE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_bad_input.cmake)
+endif()
+
+# The Python module (examples/python), when built: planned from Python and compared with the
+# command line's JSON for the same cloud and seed.
+if(TARGET trigrasp_python)
+  add_test(NAME python.module COMMAND ${TRIGRASP_PYTHON_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/python/test_trigrasp.py -v)
+  set_tests_properties(python.module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=$<TARGET_FILE_DIR:trigrasp_python>;TRIGRASP_PLAN=$<TARGET_FILE:trigrasp-plan>;TRIGRASP_DATA_DIR=${TRIGRASP_DATA_DIR}")
 endif()
 
 # IPOPT as the hand IK's local solver (trigrasp/ik/ipopt_solver.hpp), only where IPOPT is

@@ -248,6 +248,7 @@ TEST_CASE("the compiled-in iCub arms: v2 near the iCub URDF, v2.5 on it, root_li
     REQUIRE(urdf.joint_names().size() == 10);
     CHECK(urdf.joint_names()[0] == "torso_pitch");
     CHECK(urdf.joint_names()[9] == s + "_wrist_yaw");
+    CHECK(BasicIcubArm<>(side).joint_names() == urdf.joint_names());  // the names the JSON report gives
     Rng rng(5);
     double worst = 0.0, sum = 0.0, worst_angle = 0.0;
     const int trials = 1000;
@@ -323,6 +324,7 @@ TEST_CASE("the compiled-in Barrett hand matches the Barrett URDF's finger chains
   o.tip_links = {"bh_finger_13_link", "bh_finger_23_link", "bh_finger_33_link"};
   const UrdfHand urdf = UrdfHand::from_file(data_file("urdf/barrett_bh280.urdf"), o);
   const BarrettHand dh;
+  CHECK(dh.actuated_joint_names() == urdf.actuated_joint_names());  // the names the JSON report gives
   Rng rng(2);
   std::vector<Eigen::Vector3d> a, b;
   for (int k = 0; k < 200; ++k) {

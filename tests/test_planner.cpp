@@ -213,12 +213,15 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
   for (const bool thorough : {false, true}) {
     CAPTURE(thorough);
     PlanOptions o = thorough ? thorough_options(options_for(scene)) : options_for(scene);
-    o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
-    o.hand_ik.time_budget = 30.0;
-    o.arm.ik.time_budget = 30.0;
+    // No deadline may cut a run short here, nor the IK's own budgets: four thorough plans at once
+    // under the sanitizers, beside other tests, take over a minute on two cores.
+    o.time_budget = 600.0;
+    o.hand_ik.time_budget = 600.0;
+    o.arm.ik.time_budget = 600.0;
     o.threads = 1;
     const PlanResult one = plan(view.points, o);
     REQUIRE(one.found());
+    REQUIRE_FALSE(one.deadline_hit);
     o.threads = 3;
     const PlanResult three = plan(view.points, o);
     REQUIRE(three.grasps.size() == one.grasps.size());
@@ -230,6 +233,7 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
     for (auto& t : pool) t.join();
     for (const auto& r : parallel) {
       REQUIRE(r.found());
+      REQUIRE_FALSE(r.deadline_hit);  // else the test says nothing about determinism
       CHECK(same_grasp(r.best(), one.best()));
     }
   }
@@ -392,7 +396,12 @@ TEST_CASE("plan: require_clear refuses the grasps that go into the object, and s
       if (g.hand_ik_success && g.reachable) shallowest = std::min(shallowest, g.intrusion);
     }
     REQUIRE(!strict.grasps.empty());
-    CHECK(strict.grasps.front().intrusion == shallowest);
+    // Among those whose approach is clear when there are any (the ranking's key before depth).
+    double shallowest_open = std::numeric_limits<double>::infinity();
+    for (const auto& g : strict.grasps) {
+      if (g.hand_ik_success && g.reachable && !g.approach_blocked()) shallowest_open = std::min(shallowest_open, g.intrusion);
+    }
+    CHECK(strict.grasps.front().intrusion == (std::isfinite(shallowest_open) ? shallowest_open : shallowest));
     CHECK(same_grasp(free.best(), strict.grasps.front()));
   }
 }
@@ -474,8 +483,8 @@ TEST_CASE("plan: bad input is an error before any work") {
   }
 }
 
-// The documented ranking, checked pair by pair on real results: with every grasp counted clear
-// (max_intrusion +inf) the robust ones first, then the fragile, each by hand IK cost, the first
+// The documented ranking, checked pair by pair on real results: usable first, then those whose
+// approach is clear; within each, with every grasp counted clear (max_intrusion +inf) the robust ones first, then the fragile, each by hand IK cost, the first
 // within cost_tie of the cheapest having the highest manipulability there (the tie-break is
 // the first group's); with none counted clear (-inf) the shallowest first.
 TEST_CASE("plan: grasps are ranked by the documented rule") {
@@ -490,28 +499,37 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
       std::size_t usable = 0;
       while (usable < r.grasps.size() && r.grasps[usable].usable()) ++usable;
       for (std::size_t k = usable; k < r.grasps.size(); ++k) CHECK_FALSE(r.grasps[k].usable());  // usable first
-      if (max_intrusion > 0.0) {
-        // Robust grasps (force closure with cones narrowed by normal_error, the exact test) first,
-        // then the fragile; within each, by cost, the first the most manipulable of its band.
-        for (std::size_t k = 0; k < usable; ++k) {
+      // Then those whose approach is clear (with max_intrusion +inf only an unreachable pre-grasp blocks one).
+      std::size_t open = 0;
+      while (open < usable && !r.grasps[open].approach_blocked()) ++open;
+      for (std::size_t k = open; k < usable; ++k) CHECK(r.grasps[k].approach_blocked());
+      // Within each part: robust first, then fragile, each by cost, the first part's first grasp
+      // the most manipulable of its band; with none clear, the shallowest first.
+      const auto check_part = [&](std::size_t begin, std::size_t end, bool first_part) {
+        if (max_intrusion < 0.0) {
+          for (std::size_t k = begin; k + 1 < end; ++k) CHECK(r.grasps[k].intrusion <= r.grasps[k + 1].intrusion);
+          return;
+        }
+        for (std::size_t k = begin; k < end; ++k) {
           CHECK(r.grasps[k].robust == is_force_closure(r.grasps[k].contacts, std::tan(std::atan(o.mu) - o.search.normal_error)));
         }
-        std::size_t robust = 0;
-        while (robust < usable && r.grasps[robust].robust) ++robust;
-        for (std::size_t k = robust; k < usable; ++k) CHECK_FALSE(r.grasps[k].robust);
-        const std::size_t group_end = robust > 0 ? robust : usable;
+        std::size_t robust = begin;
+        while (robust < end && r.grasps[robust].robust) ++robust;
+        for (std::size_t k = robust; k < end; ++k) CHECK_FALSE(r.grasps[k].robust);
+        const std::size_t group_end = robust > begin ? robust : end;
         double cheapest = std::numeric_limits<double>::infinity();
-        for (std::size_t k = 0; k < group_end; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
-        for (std::size_t k = 0; k < group_end; ++k) {
+        for (std::size_t k = begin; k < group_end; ++k) cheapest = std::min(cheapest, r.grasps[k].hand_ik_cost);
+        for (std::size_t k = begin; k < group_end; ++k) {
           const Grasp& g = r.grasps[k];
-          if (g.hand_ik_cost <= cheapest + o.ranking.cost_tie) CHECK(r.grasps[0].manipulability >= g.manipulability);  // the band's best first
-          if (k + 1 < group_end && g.hand_ik_cost > cheapest + o.ranking.cost_tie) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
+          const bool in_band = g.hand_ik_cost <= cheapest + o.ranking.cost_tie;
+          if (first_part && in_band) CHECK(r.grasps[begin].manipulability >= g.manipulability);  // the band's best first
+          if (k + 1 < group_end && (!first_part || !in_band)) CHECK(g.hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
         }
-        CHECK(r.grasps[0].hand_ik_cost <= cheapest + o.ranking.cost_tie);
-        for (std::size_t k = robust; robust > 0 && k + 1 < usable; ++k) CHECK(r.grasps[k].hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
-      } else {
-        for (std::size_t k = 0; k + 1 < usable; ++k) CHECK(r.grasps[k].intrusion <= r.grasps[k + 1].intrusion);
-      }
+        if (first_part && group_end > begin) CHECK(r.grasps[begin].hand_ik_cost <= cheapest + o.ranking.cost_tie);
+        for (std::size_t k = robust; robust > begin && k + 1 < end; ++k) CHECK(r.grasps[k].hand_ik_cost <= r.grasps[k + 1].hand_ik_cost);
+      };
+      check_part(0, open, true);
+      check_part(open, usable, open == 0);
     }
   }
 }

@@ -267,6 +267,16 @@ Eigen::VectorXd any_joints(FuzzedDataProvider& in) {
   return v;
 }
 
+trigrasp::PlacedCapsule any_capsule(FuzzedDataProvider& in) {
+  trigrasp::PlacedCapsule c;
+  c.part = in.ConsumeRandomLengthString(20);
+  c.a = any_vector(in);
+  c.b = any_vector(in);
+  c.radius = any_double(in);
+  c.depth = any_double(in);
+  return c;
+}
+
 trigrasp::Grasp any_grasp(FuzzedDataProvider& in) {
   trigrasp::Grasp g;
   for (std::size_t f = 0; f < 3; ++f) {
@@ -314,6 +324,20 @@ trigrasp::Grasp any_grasp(FuzzedDataProvider& in) {
   g.intrusion = any_double(in);
   g.clear = in.ConsumeBool();
   g.clear_required = in.ConsumeBool();
+  for (int k = in.ConsumeIntegralInRange<int>(0, 3); k > 0; --k) g.hand_joint_names.push_back(in.ConsumeRandomLengthString(20));
+  for (int k = in.ConsumeIntegralInRange<int>(0, 3); k > 0; --k) g.arm_joint_names.push_back(in.ConsumeRandomLengthString(20));
+  g.pad_radius = any_double(in);
+  g.reached_palm_in_root.translation() = any_vector(in);
+  for (int k = in.ConsumeIntegralInRange<int>(0, 4); k > 0; --k) g.hand_capsules.push_back(any_capsule(in));
+  g.pre_grasp.planned = in.ConsumeBool();
+  g.pre_grasp.palm_in_root.translation() = any_vector(in);
+  g.pre_grasp.approach_direction = any_vector(in);
+  g.pre_grasp.hand_joints = any_joints(in);
+  g.pre_grasp.arm_joints = any_joints(in);
+  g.pre_grasp.path_depth = any_double(in);
+  g.pre_grasp.clear = in.ConsumeBool();
+  g.pre_grasp.reason = in.ConsumeRandomLengthString(60);
+  for (int k = in.ConsumeIntegralInRange<int>(0, 2); k > 0; --k) g.pre_grasp.hand_capsules.push_back(any_capsule(in));
   return g;
 }
 
@@ -323,6 +347,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   FuzzedDataProvider in(data, size);
   trigrasp::PlanResult result;
   result.reason = in.ConsumeRandomLengthString(80);
+  result.frame = in.ConsumeRandomLengthString(20);
   result.failed_stage = static_cast<trigrasp::PlanStage>(in.ConsumeIntegralInRange<int>(0, 7));
   result.deadline_hit = in.ConsumeBool();
   result.cloud_points = in.ConsumeIntegral<std::size_t>();
@@ -343,11 +368,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (int k = in.ConsumeIntegralInRange<int>(0, 6); k > 0; --k) scene.sampled.push_back(any_vector(in));
   if (!result.grasps.empty()) scene.grasp = result.grasps.front();
   for (int k = in.ConsumeIntegralInRange<int>(0, 4); k > 0; --k) {
-    trigrasp::Capsule c;
-    c.a = any_vector(in);
-    c.b = any_vector(in);
-    c.radius = any_double(in);
-    scene.hand.push_back(c);
+    scene.hand.push_back(any_capsule(in));
   }
   scene.mu = any_double(in);
   scene.title = in.ConsumeRandomLengthString(80);

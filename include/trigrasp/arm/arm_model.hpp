@@ -9,6 +9,7 @@
 #pragma once
 
 #include "../detail/check.hpp"
+#include "../detail/joint_names.hpp"
 #include "../detail/zero_or_empty.hpp"
 
 #include <Eigen/Core>
@@ -17,6 +18,7 @@
 #include <cmath>
 #include <concepts>
 #include <string>
+#include <vector>
 
 namespace trigrasp {
 
@@ -40,6 +42,14 @@ constexpr void require_arm_model() {
                 "end_effector(q) -> Eigen::Isometry3d (root frame); jacobian(q) -> Eigen::Matrix<double, 6, kJoints> "
                 "(linear; angular, root frame); linear_constraints() -> std::pair<Eigen::MatrixXd, Eigen::VectorXd> "
                 "(A q <= b; empty for none). See trigrasp/arm/icub_arm.hpp.");
+}
+
+/// The names of an arm's joints, in the order of its joint vector: the arm's own (optional member
+/// joint_names()) or "joint_0", "joint_1", ...
+template <class A>
+std::vector<std::string> joint_names_of(const A& arm, Eigen::Index joints) {
+  if constexpr (requires { arm.joint_names(); }) return detail::as_strings(arm.joint_names());
+  else return detail::numbered_joint_names(joints);
 }
 
 /// Yoshikawa's manipulability sqrt(det(J J^T)) of a 6 x N Jacobian.

@@ -24,6 +24,8 @@
 #include "arm_model.hpp"
 
 #include <numbers>
+#include <string>
+#include <vector>
 #include <utility>
 
 namespace trigrasp {
@@ -108,6 +110,12 @@ class BasicIcubArm {
                                     : V == IcubArmVersion::V2   ? "-v2"
                                                                 : "-v2.5";
     return std::string("icub-arm-") + to_string(side_) + version;
+  }
+  /// The iCub URDF's (and the robot's control boards') names of the ten joints, in order.
+  std::vector<std::string> joint_names() const {
+    const std::string p = side_ == Side::Right ? "r_" : "l_";
+    return {"torso_pitch",       "torso_roll",    "torso_yaw",         p + "shoulder_pitch", p + "shoulder_roll",
+            p + "shoulder_yaw",  p + "elbow",     p + "wrist_prosup",  p + "wrist_pitch",    p + "wrist_yaw"};
   }
   Side side() const { return side_;
   }

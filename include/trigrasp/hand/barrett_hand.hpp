@@ -16,6 +16,8 @@
 #include "hand_model.hpp"
 
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace trigrasp {
 
@@ -57,6 +59,9 @@ class BarrettHand {
 
   std::string name() const { return "barrett-bh8-280"; }
   std::array<const char*, 3> finger_names() const { return {"finger1", "finger2", "thumb"}; }
+  /// The Barrett URDF's names of the joints that carry the four actuated ones (spread, and the
+  /// proximal flexion of fingers 1, 2 and 3).
+  std::vector<std::string> actuated_joint_names() const { return {"bh_j11_joint", "bh_j12_joint", "bh_j22_joint", "bh_j32_joint"}; }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
   double fingertip_radius() const { return 0.008; }    ///< half the distal link's thickness

@@ -14,6 +14,7 @@
 // frame, `r_hand_dh_frame` in the URDF); metres and radians throughout.
 #pragma once
 
+#include "../detail/joint_names.hpp"
 #include "../detail/zero_or_empty.hpp"
 #include "../kinematics/dh.hpp"
 #include "../spacing.hpp"
@@ -217,6 +218,14 @@ void append_finger_capsules(const DhFinger<N>& finger, const Eigen::Matrix<doubl
   for (std::size_t k = 1; k < o.size(); ++k) {
     if ((o[k] - o[k - 1]).norm() > 1e-4) out.push_back(Capsule{o[k - 1], o[k], radius, part});
   }
+}
+
+/// The names of a hand's actuated joints, in the order of its joint vector: the hand's own
+/// (optional member actuated_joint_names()) or "joint_0", "joint_1", ...
+template <class H>
+std::vector<std::string> actuated_joint_names_of(const H& hand, Eigen::Index joints) {
+  if constexpr (requires { hand.actuated_joint_names(); }) return detail::as_strings(hand.actuated_joint_names());
+  else return detail::numbered_joint_names(joints);
 }
 
 /// The Jacobians of the capsules append_finger_capsules adds, in the same order.

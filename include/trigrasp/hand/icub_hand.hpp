@@ -20,6 +20,8 @@
 #include <Eigen/SVD>
 
 #include <numbers>
+#include <string>
+#include <vector>
 
 namespace trigrasp {
 
@@ -82,6 +84,13 @@ class BasicIcubHand {
   std::string name() const { return std::string(V == IcubHandVersion::V2_5 ? "icub-v2.5-" : "icub-") + to_string(side_); }
   Side side() const { return side_; }
   std::array<const char*, 3> finger_names() const { return {"thumb", "index", "middle"}; }
+  /// The robot's names of the eight motors, in the order of the joint vector (the iCub's arm
+  /// control board calls the index abduction, which spreads all the fingers, "hand_finger").
+  std::vector<std::string> actuated_joint_names() const {
+    const std::string p = side_ == Side::Right ? "r_" : "l_";
+    return {p + "thumb_oppose", p + "thumb_proximal", p + "thumb_distal",  p + "hand_finger",
+            p + "index_proximal", p + "index_distal", p + "middle_proximal", p + "middle_distal"};
+  }
   Joints lower_limits() const { return lower_; }
   Joints upper_limits() const { return upper_; }
   double fingertip_radius() const { return kIcubFingertipRadius; }

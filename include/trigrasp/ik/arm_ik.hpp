@@ -21,6 +21,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -136,8 +137,9 @@ class ArmIk {
   const ArmIkOptions& options() const { return options_; }
 
   /// Joints that bring the end effector to `palm_in_root` (root frame); the closest pose found
-  /// when it cannot, with the reason.
-  Solution solve(const Eigen::Isometry3d& palm_in_root) const {
+  /// when it cannot, with the reason. `first_start`: the first start instead of rest() (a nearby
+  /// posture, for a pose near one already solved).
+  Solution solve(const Eigen::Isometry3d& palm_in_root, const std::optional<Joints>& first_start = std::nullopt) const {
     if (!palm_in_root.matrix().allFinite()) detail::throw_invalid("ArmIk::solve", "palm_in_root", "non-finite", "must be finite");
     if (std::abs(palm_in_root.linear().determinant() - 1.0) > 1e-6)
       detail::throw_invalid("ArmIk::solve", "palm_in_root", "not a rotation", "its linear part must be a rotation");
@@ -164,7 +166,8 @@ class ArmIk {
       }
       std::vector<double> x(static_cast<std::size_t>(n));
       for (int k = 0; k < n; ++k) {
-        x[static_cast<std::size_t>(k)] = start == 0 ? std::clamp(problem.rest[k], lo[k], hi[k]) : lo[k] + rng.uniform() * (hi[k] - lo[k]);
+        const double first = first_start ? (*first_start)[k] : problem.rest[k];
+        x[static_cast<std::size_t>(k)] = start == 0 ? std::clamp(first, lo[k], hi[k]) : lo[k] + rng.uniform() * (hi[k] - lo[k]);
       }
       detail::NloptHandle opt(NLOPT_LD_SLSQP, static_cast<unsigned>(n));
       nlopt_set_lower_bounds(opt.get(), lo.data());

@@ -12,23 +12,28 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace trigrasp::detail {
 
-/// How deep the palm and phalanx capsules of `hand` at joints q, palm pose `palm`, go into the
-/// ellipsoid (metres, along the ray from its centre; <= 0: clear). The capsules that end at a
-/// pad centre are left out: the pads touch the object by design.
+/// How deep each capsule of `hand` at joints q, palm pose `palm`, goes into the ellipsoid
+/// (metres, along the ray from its centre; <= 0: clear), in the order of hand.capsules(q). The
+/// capsules that end at a pad centre touch the object by design: their depth is NaN (not checked).
 /// With `surface`, the depth is measured from it instead of the ellipsoid: its signed distance,
 /// bounded so that a capsule point beyond the sampled surface's edge counts outside
 /// (SurfaceModel::bounded_signed_distance, with the samples' spacing, the voxel leaf).
 template <class Hand>
-double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
-                         const SurfaceModel* surface = nullptr) {
+std::vector<double> capsule_depths(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
+                                   const SurfaceModel* surface = nullptr) {
   const typename HandIk<Hand>::Joints q = joints;
   const auto tips = hand.fingertips(q);
-  double worst = -std::numeric_limits<double>::infinity();
+  std::vector<double> depths;
   for (const Capsule& c : hand.capsules(q)) {
-    if (is_pad_centre(c.a, tips) || is_pad_centre(c.b, tips)) continue;
+    if (is_pad_centre(c.a, tips) || is_pad_centre(c.b, tips)) {
+      depths.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    double worst = -std::numeric_limits<double>::infinity();
     const int steps = std::max(1, static_cast<int>(std::ceil((c.b - c.a).norm() / 0.002)));
     for (int k = 0; k <= steps; ++k) {
       const Eigen::Vector3d p = palm * (c.a + (c.b - c.a) * (static_cast<double>(k) / steps));
@@ -41,6 +46,18 @@ double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const 
       const double outside = level > 0.0 ? r * (1.0 - 1.0 / std::sqrt(level)) : -1.0;  // signed, along the ray
       worst = std::max(worst, c.radius - outside);
     }
+    depths.push_back(worst);
+  }
+  return depths;
+}
+
+/// The deepest of capsule_depths: how far the hand goes into the object (-inf with no capsule checked).
+template <class Hand>
+double capsule_intrusion(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
+                         const SurfaceModel* surface = nullptr) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (const double d : capsule_depths(hand, joints, palm, object, surface)) {
+    if (!std::isnan(d)) worst = std::max(worst, d);
   }
   return worst;
 }

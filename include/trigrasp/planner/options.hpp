@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <functional>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace trigrasp {
@@ -147,6 +148,24 @@ struct ArmStageOptions {
   }
 };
 
+/// The pre-grasp and approach of each grasp the arm reaches (trigrasp/planner/approach.hpp): a grasp
+/// whose straight approach goes into the completed object, or whose pre-grasp the arm does not
+/// reach, ranks after those whose approach is clear.
+struct ApproachOptions {
+  bool enabled = true;
+  double distance = 0.05;    ///< metres the palm backs off along the approach
+  double opening = 0.5;      ///< of the way from the grasp's joints to the limits that open the hand
+  double path_step = 0.005;  ///< metres of palm travel between the path's samples
+
+  /// `w`: how the error names the group.
+  void validate(const char* w = "ApproachOptions") const {
+    detail::require_positive(w, "distance", distance);
+    if (!(opening >= 0.0 && opening <= 1.0)) detail::throw_invalid(w, "opening", opening, "must be in [0, 1]");
+    detail::require_positive(w, "path_step", path_step);
+    if (distance / path_step > 1000.0) detail::throw_invalid(w, "path_step", path_step, "must be at least distance / 1000");
+  }
+};
+
 /// Stage 6: the order of the grasps.
 struct RankingOptions {
   double cost_tie = 0.05;  ///< hand IK costs this close count as equal (then manipulability)
@@ -200,6 +219,7 @@ struct FallbackOptions {
 struct PlanOptions {
   // The scene.
   Eigen::Isometry3d cloud_to_root = Eigen::Isometry3d::Identity();  ///< pose of the cloud's frame in the root frame
+  std::string root_frame = "root_link";  ///< the root frame's name (the iCub's), given back as PlanResult::frame
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
   /// Root frame, unit: the upward normal of the support the object stands on (the iCub's root
   /// frame has z up). The hidden back is then the half turn of the view about a vertical axis,
@@ -218,6 +238,7 @@ struct PlanOptions {
   CandidateSearchOptions search{};
   HandIkOptions hand_ik{};
   ArmStageOptions arm{};
+  ApproachOptions approach{};
   RankingOptions ranking{};
   FallbackOptions fallbacks{};
 
@@ -236,6 +257,7 @@ struct PlanOptions {
     search.validate(mu, "PlanOptions::search");
     hand_ik.validate();
     arm.validate("PlanOptions::arm");
+    approach.validate("PlanOptions::approach");
     ranking.validate("PlanOptions::ranking");
     fallbacks.validate("PlanOptions::fallbacks");
   }

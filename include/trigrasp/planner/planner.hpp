@@ -22,6 +22,7 @@
 #include "../detail/tuple.hpp"
 #include "../search/dpso.hpp"
 #include "../search/shapes.hpp"
+#include "approach.hpp"
 #include "candidates.hpp"
 #include "completion.hpp"
 #include "contacts.hpp"
@@ -373,6 +374,7 @@ class PlanRun {
     g.manipulator = t.manipulator;
     g.manipulator_label = man.label;
     g.hand_name = man.hand.name();
+    g.pad_radius = man.hand.fingertip_radius();
     TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left, chase_reach);
   }
 
@@ -396,6 +398,31 @@ class PlanRun {
     }
   }
 
+  // The pre-grasp and approach of every grasp the hand IK solved and the arm reaches (usable, or
+  // refused only by require_clear, so that both rank alike), on the plan's threads.
+  void plan_approaches() {
+    if (!options_.approach.enabled) return;
+    std::vector<std::size_t> usable;
+    for (std::size_t i = 0; i < result_.grasps.size(); ++i) {
+      if (result_.grasps[i].hand_ik_success && result_.grasps[i].reachable) usable.push_back(i);
+    }
+    if (usable.empty()) return;
+    const ArmIkOptions arm = options_.arm.ik;
+    const SurfaceModel* const surf = surface();  // made here, once: not inside the workers
+    parallel_for_each_index(usable.size(), resolve_threads(options_.threads), [&](std::size_t k) {
+      Grasp& g = result_.grasps[usable[k]];
+      if (clock_.remaining() <= 0.0) {
+        g.pre_grasp.reason = "not planned: the time budget ran out";
+        return;
+      }
+      ArmIkOptions a = arm;
+      a.time_budget = std::min(a.time_budget, std::max(1e-4, clock_.remaining()));
+      visit_at(manipulators_, g.manipulator, [&](const auto& man) {
+        g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf);
+      });
+    });
+  }
+
   PlanResult finish() {
     std::size_t first_task = 0;
     for (std::size_t task = 0; task < tasks_.size(); ++task) {
@@ -411,6 +438,7 @@ class PlanRun {
       else result_.deadline_hit = true;
       if (r.timed_out) result_.deadline_hit = true;
     }
+    plan_approaches();
     // A step skipped for want of time (a fallback search, a round, a retry) cut the plan short too.
     if (clock_.remaining() <= 0.0) result_.deadline_hit = true;
     rank_grasps(result_.grasps, options_.ranking);
@@ -470,6 +498,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
                        std::chrono::steady_clock::time_point started) {
   const PlanClock clock(started, options.time_budget);
   PlanResult result;
+  result.frame = options.root_frame;
   check_cloud(cloud, options.front_end, result);
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   std::optional<FrontEnd> front = run_front_end(cloud, options, pad_radius, clock, result);

@@ -3,7 +3,8 @@
 //
 // Stage 6: the order of the grasps, independent of thread timing. Usable grasps (hand IK
 // succeeded, the arm reaches the palm pose, clear when RankingOptions::require_clear) come
-// first; among them those that stay clear of the completed object, and of those the robust ones
+// first; among them those that stay clear of the completed object, then those whose approach
+// from the pre-grasp is clear (Grasp::approach_blocked), and of those the robust ones
 // (force closure with the normals off by up to CandidateSearchOptions::normal_error); among those
 // that do not stay clear, the shallowest first; then by hand IK cost (sum_i 1 + z_i . n_i). When
 // the best is clear, costs within cost_tie of it count as equal and the highest manipulability
@@ -27,6 +28,7 @@ inline void rank_grasps(std::vector<Grasp>& grasps, const RankingOptions& option
   stable_sort_aligned(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (a.clear != b.clear) return a.clear;
+    if (a.approach_blocked() != b.approach_blocked()) return !a.approach_blocked();
     if (a.clear && a.robust != b.robust) return a.robust;
     if (!a.clear && a.hand_ik_success && b.hand_ik_success && a.intrusion != b.intrusion) return a.intrusion < b.intrusion;
     if (a.hand_ik_success != b.hand_ik_success) return a.hand_ik_success;
@@ -40,7 +42,9 @@ inline void rank_grasps(std::vector<Grasp>& grasps, const RankingOptions& option
   // The band: the first grasp's group (clear, and as robust as it) within cost_tie of it.
   const bool first_robust = grasps[0].robust;
   std::size_t band = 0;
-  while (band < usable && grasps[band].hand_ik_cost <= tie && grasps[band].clear && grasps[band].robust == first_robust) ++band;
+  while (band < usable && grasps[band].hand_ik_cost <= tie && grasps[band].clear && grasps[band].robust == first_robust &&
+         grasps[band].approach_blocked() == grasps[0].approach_blocked())
+    ++band;
   stable_sort_aligned(grasps.begin(), grasps.begin() + static_cast<std::ptrdiff_t>(band),
                       [](const Grasp& a, const Grasp& b) { return a.manipulability > b.manipulability; });
 }

@@ -18,6 +18,34 @@
 
 namespace trigrasp {
 
+/// A capsule of the hand's collision model (a segment with a radius, metres) placed in the root
+/// frame: the hand as a grasp puts it, for a user's own collision checks and viewers.
+struct PlacedCapsule {
+  std::string part;  ///< "palm", or the finger the phalanx belongs to
+  Eigen::Vector3d a = Eigen::Vector3d::Zero(), b = Eigen::Vector3d::Zero();
+  double radius = 0.0;
+  /// Metres it goes into the object as the planner completed it (as Grasp::intrusion measures;
+  /// <= 0: clear); NaN for a distal capsule, whose pad touches the object by design.
+  double depth = 0.0;
+};
+
+/// Where the hand waits before a grasp, and whether the straight way in is clear (root frame;
+/// trigrasp/planner/approach.hpp).
+struct PreGrasp {
+  bool planned = false;  ///< false: not planned (no hand solution the arm reaches, the budget ran out, or ApproachOptions::enabled is off)
+  Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();  ///< the grasp's palm backed off along approach_direction
+  Eigen::Vector3d approach_direction = Eigen::Vector3d::Zero();   ///< unit: the palm moves along it into the grasp
+  Eigen::VectorXd hand_joints;  ///< radians, the open pre-shape, within the joint limits
+  Eigen::VectorXd arm_joints;   ///< radians (empty without an arm), solved from the grasp's
+  bool reachable = false;       ///< the arm reaches palm_in_root (true without an arm)
+  double arm_position_error = 0.0, arm_orientation_error = 0.0;
+  double path_depth = 0.0;  ///< metres: the deepest any palm or phalanx capsule goes along the path (<= 0 clear)
+  bool path_clear = false;  ///< path_depth within RankingOptions::max_intrusion (or the grasp's own intrusion)
+  bool clear = false;       ///< path_clear and reachable
+  std::string reason;       ///< why the approach is not clear, or not planned
+  std::vector<PlacedCapsule> hand_capsules;  ///< the hand at the pre-grasp, where arm_joints put it
+};
+
 /// One planned grasp, root frame.
 struct Grasp {
   std::array<Contact, 3> contacts{};             ///< positions and outward normals
@@ -44,6 +72,8 @@ struct Grasp {
   std::string manipulator_label, hand_name, arm_name;
   Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();
   Eigen::VectorXd hand_joints, hand_kinematic_joints;  ///< radians: actuated, and after coupling
+  std::vector<std::string> hand_joint_names;           ///< of hand_joints, the hand's own names
+  double pad_radius = 0.0;  ///< metres: a contact lies this far from its pad centre, along the normal
   std::array<int, 3> contact_of_finger{0, 1, 2};
   std::array<Eigen::Vector3d, 3> pad_positions{};      ///< fingertip pad centres, root frame
   std::array<double, 3> position_error{};              ///< metres, pad centre to target
@@ -52,6 +82,7 @@ struct Grasp {
   bool hand_ik_success = false;
   std::string hand_ik_reason;
   Eigen::VectorXd arm_joints;                          ///< radians (empty without an arm)
+  std::vector<std::string> arm_joint_names;            ///< of arm_joints
   bool reachable = false;
   double arm_position_error = 0.0, arm_orientation_error = 0.0;
   double manipulability = 0.0;
@@ -62,7 +93,15 @@ struct Grasp {
   double intrusion = 0.0;
   bool clear = true;            ///< intrusion <= RankingOptions::max_intrusion
   bool clear_required = false;  ///< RankingOptions::require_clear: then only a clear grasp is usable
+  /// Where arm_joints put the palm (the arm's forward kinematics; palm_in_root without an arm):
+  /// within arm_position_error and arm_orientation_error of palm_in_root.
+  Eigen::Isometry3d reached_palm_in_root = Eigen::Isometry3d::Identity();
+  /// The hand's capsules (palm and phalanges) at hand_joints and reached_palm_in_root, root frame.
+  std::vector<PlacedCapsule> hand_capsules;
+  PreGrasp pre_grasp;  ///< when the hand IK succeeded and the arm reaches (PlanOptions::approach)
 
+  /// A pre-grasp was planned and its approach is not clear: ranks after the clear ones.
+  bool approach_blocked() const { return pre_grasp.planned && !pre_grasp.clear; }
   bool usable() const { return hand_ik_success && reachable && (clear || !clear_required); }
 };
 
@@ -85,6 +124,7 @@ struct PlanTimes {
 };
 
 struct PlanResult {
+  std::string frame;            ///< the root frame's name (PlanOptions::root_frame): every pose and point is in it
   std::vector<Grasp> grasps;    ///< usable grasps first, in the ranking order; then the others (for diagnosis)
   PlanTimes seconds;
   PlanStage failed_stage = PlanStage::None;  ///< where it stopped when no grasp is usable

@@ -82,12 +82,34 @@ class TaskSolve {
     if (g.hand_ik_success && !record_.deferred) g.intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
     g.clear = g.intrusion <= ctx_.options.ranking.max_intrusion;
     g.clear_required = ctx_.options.ranking.require_clear;
+    place_hand(g);
     record_.grasp = std::move(g);
   }
 
  private:
   using Clock = PlanClock::Clock;
   using HandSolutions = decltype(std::declval<const HandIkT&>().solve_all(Triplet{}, Ellipsoid{}, 1.0));
+
+  // The names of the joints, and the hand's capsules where the arm's joints put it.
+  void place_hand(Grasp& g) const {
+    g.hand_joint_names = actuated_joint_names_of(man_.hand, g.hand_joints.size());
+    g.reached_palm_in_root = g.palm_in_root;
+    if constexpr (HasArm<M>) {
+      using Arm = std::decay_t<decltype(man_.arm)>;
+      g.arm_joint_names = joint_names_of(man_.arm, g.arm_joints.size());
+      if (g.arm_joints.size() == Arm::kJoints && g.arm_joints.allFinite())
+        g.reached_palm_in_root = man_.arm.end_effector(typename ArmIk<Arm>::Joints(g.arm_joints)) * man_.palm_in_end_effector;
+    }
+    g.hand_capsules.clear();
+    if (g.hand_joints.size() != HandIk<manipulator_hand_t<M>>::N && HandIk<manipulator_hand_t<M>>::N != Eigen::Dynamic) return;
+    if (g.hand_joints.size() == 0 || !g.hand_joints.allFinite()) return;
+    const auto capsules = man_.hand.capsules(typename HandIk<manipulator_hand_t<M>>::Joints(g.hand_joints));
+    const std::vector<double> depths = capsule_depths(man_.hand, g.hand_joints, g.reached_palm_in_root, ctx_.object, ctx_.surface);
+    for (std::size_t k = 0; k < capsules.size(); ++k) {
+      const Capsule& c = capsules[k];
+      g.hand_capsules.push_back(PlacedCapsule{c.part, g.reached_palm_in_root * c.a, g.reached_palm_in_root * c.b, c.radius, depths[k]});
+    }
+  }
 
   double budget() const { return std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())); }
   void note_time(bool cut) {

@@ -1,10 +1,14 @@
 // trigrasp: three-finger precision grasps on single-view point clouds.
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/1", every length in metres and
-// every angle in radians, every pose and point in the root frame:
+// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/2", every length in metres and
+// every angle in radians, every pose and point in the root frame, named by "frame". A pose is
+// {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z], "quaternion_xyzw": [x,y,z,w]} (the two
+// orders of one unit quaternion: Eigen's and the ROS/tf2 one). Version 2 added "frame",
+// "hand_joint_names", "arm_joint_names", "pad_radius", "quaternion_xyzw", "reached_palm_pose"
+// "hand_capsules", "approach_blocked" and "pre_grasp"; every version-1 key is unchanged.
 // {
-//   "schema": "trigrasp-plan/1", "found": bool, "reason": string, "failed_stage": string,
+//   "schema": "trigrasp-plan/2", "frame": string, "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
 //             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
 //             "edge_points" (contacts on an edge, searched last: FrontEndOptions::max_contact_curvature)},
@@ -18,16 +22,30 @@
 //     "costs": {"size": num, "shape": num, "search": num, "hand_ik": num},
 //     "force_closure_margin": num, "robust": bool (force closure with the normals up to
 //     CandidateSearchOptions::normal_error off), "quality": num|null,
-//     "palm_pose": {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z]},
-//     "hand_joints": [num...], "hand_kinematic_joints": [num...],
+//     "palm_pose": pose (the hand IK's palm), "reached_palm_pose": pose (where "arm_joints" put
+//                  it; the same without an arm),
+//     "hand_joints": [num...], "hand_joint_names": [string...] (one per hand joint),
+//     "hand_kinematic_joints": [num...], "pad_radius": num (a contact lies this far from its pad
+//                  centre, along its normal),
 //     "finger_contacts": [int] x3,      // contact index touched by thumb/index/middle (finger 0..2)
 //     "pad_positions": [[x,y,z]] x3, "position_errors": [num] x3, "force_normal_angles": [num] x3,
 //     "hand_ik_success": bool, "hand_ik_reason": string,
-//     "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
+//     "arm_joints": [num...], "arm_joint_names": [string...], "reachable": bool, "arm_position_error": num,
 //     "arm_orientation_error": num, "manipulability": num, "arm_reason": string,
 //     "intrusion": num (metres into the object as the planner completed it: its ellipsoid, or
 //                  with phalanx clearance its surface; <= 0 clear),
-//     "clear": bool (intrusion within RankingOptions::max_intrusion) } ]
+//     "clear": bool (intrusion within RankingOptions::max_intrusion),
+//     "hand_capsules": [{"part": string, "a": [x,y,z], "b": [x,y,z], "radius": num,
+//                  "depth": num|null (into the completed object, <= 0 clear; null for a distal
+//                  capsule, whose pad touches by design)}...] (the hand's collision model at
+//                  "hand_joints" and "reached_palm_pose"),
+//     "approach_blocked": bool (a pre-grasp was planned and its approach is not clear),
+//     "pre_grasp": {"planned": bool, "palm_pose": pose, "approach_direction": [x,y,z] (unit, the
+//                  way the palm moves in), "hand_joints": [num...] (the open pre-shape),
+//                  "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
+//                  "arm_orientation_error": num, "path_depth": num (deepest along the straight
+//                  path, <= 0 clear), "path_clear": bool, "clear": bool, "reason": string,
+//                  "hand_capsules": [...] (as above, at the pre-grasp)} } ]
 // }
 #pragma once
 
@@ -38,6 +56,7 @@
 #include <iomanip>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace trigrasp::io {
 
@@ -90,6 +109,47 @@ std::string json_vector(const V& v) {
   }
   return s + "]";
 }
+inline std::string json_strings(const std::vector<std::string>& v) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < v.size(); ++i) {
+    if (i) s += ',';
+    s += json_string(v[i]);
+  }
+  return s + "]";
+}
+/// {"position", "quaternion_wxyz", "quaternion_xyzw"} of a rigid pose. (Streams rather than
+/// "literal" + std::string: GCC 12 warns falsely, -Wrestrict, on the latter.)
+inline std::string json_pose(const Eigen::Isometry3d& pose) {
+  const Eigen::Quaterniond q(pose.linear());
+  const std::string w = json_number(q.w()), x = json_number(q.x()), y = json_number(q.y()), z = json_number(q.z());
+  std::ostringstream o;
+  o << "{\"position\": " << json_vector(pose.translation()) << ", \"quaternion_wxyz\": [" << w << ',' << x << ',' << y << ',' << z
+    << "], \"quaternion_xyzw\": [" << x << ',' << y << ',' << z << ',' << w << "]}";
+  return o.str();
+}
+inline std::string json_capsules(const std::vector<PlacedCapsule>& capsules);
+inline std::string json_pre_grasp(const PreGrasp& p) {
+  const auto flag = [](bool b) { return b ? "true" : "false"; };
+  std::ostringstream o;
+  o << "{\"planned\": " << flag(p.planned) << ", \"palm_pose\": " << json_pose(p.palm_in_root)
+    << ", \"approach_direction\": " << json_vector(p.approach_direction) << ",\n       \"hand_joints\": " << json_vector(p.hand_joints)
+    << ", \"arm_joints\": " << json_vector(p.arm_joints) << ", \"reachable\": " << flag(p.reachable)
+    << ", \"arm_position_error\": " << json_number(p.arm_position_error) << ", \"arm_orientation_error\": " << json_number(p.arm_orientation_error)
+    << ",\n       \"path_depth\": " << json_number(p.path_depth) << ", \"path_clear\": " << flag(p.path_clear) << ", \"clear\": " << flag(p.clear)
+    << ", \"reason\": " << json_string(p.reason) << ",\n       \"hand_capsules\": " << json_capsules(p.hand_capsules) << '}';
+  return o.str();
+}
+inline std::string json_capsules(const std::vector<PlacedCapsule>& capsules) {
+  std::ostringstream o;
+  o << '[';
+  for (std::size_t i = 0; i < capsules.size(); ++i) {
+    o << (i ? ", " : "") << "{\"part\": " << json_string(capsules[i].part) << ", \"a\": " << json_vector(capsules[i].a)
+      << ", \"b\": " << json_vector(capsules[i].b) << ", \"radius\": " << json_number(capsules[i].radius)
+      << ", \"depth\": " << json_number(capsules[i].depth) << '}';
+  }
+  o << ']';
+  return o.str();
+}
 }  // namespace detail
 
 inline std::string to_json(const PlanResult& r) {
@@ -97,7 +157,7 @@ inline std::string to_json(const PlanResult& r) {
   using detail::json_string;
   using detail::json_vector;
   std::ostringstream o;
-  o << "{\n  \"schema\": \"trigrasp-plan/1\",\n  \"found\": " << (r.found() ? "true" : "false")
+  o << "{\n  \"schema\": \"trigrasp-plan/2\",\n  \"frame\": " << json_string(r.frame) << ",\n  \"found\": " << (r.found() ? "true" : "false")
     << ",\n  \"reason\": " << json_string(r.reason)
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage))
     << ",\n  \"cloud\": {\"points\": " << r.cloud_points << ", \"thinning_step\": " << r.thinning_step
@@ -118,21 +178,24 @@ inline std::string to_json(const PlanResult& r) {
         << ", \"hidden\": " << (g.hidden[f] ? "true" : "false")
         << ", \"on_edge\": " << (g.on_edge[f] ? "true" : "false") << "}";
     }
-    const Eigen::Quaterniond q(g.palm_in_root.linear());
     o << "],\n     \"desired_shape\": " << g.desired_shape << ", \"near_top\": " << (g.near_top ? "true" : "false") << ", \"shape\": " << g.shape << ",\n     \"costs\": {\"size\": " << json_number(g.size_cost)
       << ", \"shape\": " << json_number(g.shape_cost) << ", \"search\": " << json_number(g.search_cost) << ", \"hand_ik\": " << json_number(g.hand_ik_cost)
       << "},\n     \"force_closure_margin\": " << json_number(g.force_closure_margin) << ", \"robust\": " << (g.robust ? "true" : "false")
-      << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": {\"position\": "
-      << json_vector(g.palm_in_root.translation()) << ", \"quaternion_wxyz\": [" << json_number(q.w()) << "," << json_number(q.x()) << ","
-      << json_number(q.y()) << "," << json_number(q.z()) << "]},\n     \"hand_joints\": " << json_vector(g.hand_joints)
-      << ", \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ",\n     \"finger_contacts\": " << json_vector(g.contact_of_finger)
+      << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": "
+      << detail::json_pose(g.palm_in_root) << ",\n     \"reached_palm_pose\": " << detail::json_pose(g.reached_palm_in_root)
+      << ",\n     \"hand_joints\": " << json_vector(g.hand_joints) << ", \"hand_joint_names\": " << detail::json_strings(g.hand_joint_names)
+      << ",\n     \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ", \"pad_radius\": " << json_number(g.pad_radius)
+      << ",\n     \"finger_contacts\": " << json_vector(g.contact_of_finger)
       << ", \"pad_positions\": [" << json_vector(g.pad_positions[0]) << "," << json_vector(g.pad_positions[1]) << "," << json_vector(g.pad_positions[2])
       << "],\n     \"position_errors\": " << json_vector(g.position_error) << ", \"force_normal_angles\": " << json_vector(g.force_normal_angle)
       << ",\n     \"hand_ik_success\": " << (g.hand_ik_success ? "true" : "false") << ", \"hand_ik_reason\": " << json_string(g.hand_ik_reason)
-      << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"reachable\": " << (g.reachable ? "true" : "false")
+      << ",\n     \"arm_joints\": " << json_vector(g.arm_joints) << ", \"arm_joint_names\": " << detail::json_strings(g.arm_joint_names)
+      << ", \"reachable\": " << (g.reachable ? "true" : "false")
       << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
       << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason)
-      << ", \"intrusion\": " << json_number(g.intrusion) << ", \"clear\": " << (g.clear ? "true" : "false") << "}";
+      << ", \"intrusion\": " << json_number(g.intrusion) << ", \"clear\": " << (g.clear ? "true" : "false")
+      << ",\n     \"hand_capsules\": " << detail::json_capsules(g.hand_capsules) << ",\n     \"approach_blocked\": "
+      << (g.approach_blocked() ? "true" : "false") << ", \"pre_grasp\": " << detail::json_pre_grasp(g.pre_grasp) << "}";
   }
   o << "\n  ]\n}\n";
   return o.str();

@@ -8,7 +8,6 @@
 #pragma once
 
 #include "../detail/utf8.hpp"
-#include "../hand/hand_model.hpp"
 #include "../planner/result.hpp"
 
 #include <Eigen/Geometry>
@@ -19,6 +18,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace trigrasp::io {
@@ -27,10 +27,23 @@ struct SvgScene {
   std::vector<Eigen::Vector3d> cloud;    ///< root frame
   std::vector<Eigen::Vector3d> sampled;  ///< root frame
   std::optional<Grasp> grasp;
-  std::vector<Capsule> hand;             ///< root frame (the hand's capsules at the planned pose)
+  /// The hand drawn, root frame; empty: the grasp's own Grasp::hand_capsules.
+  std::vector<PlacedCapsule> hand;
+  /// Metres: a capsule deeper than this into the object (PlacedCapsule::depth) is drawn red, as
+  /// the ranking counts it (RankingOptions::max_intrusion's default).
+  double max_intrusion = 0.0005;
   double mu = 0.6;
   std::string title;
 };
+
+// The colours of the picture, one per kind of mark (the legend names them).
+inline constexpr const char* kSvgCloud = "#bbb";
+inline constexpr const char* kSvgSampled = "#3672c9";
+inline constexpr const char* kSvgContact = "#1a7f37";
+inline constexpr const char* kSvgCone = "#6fbf7f";
+inline constexpr const char* kSvgPalm = "#7a5230";
+inline constexpr const char* kSvgPhalanx = "#d08a3c";
+inline constexpr const char* kSvgIntruding = "#d00";
 
 namespace detail {
 /// Text for XML character data: markup characters as entities, control characters and bytes
@@ -59,10 +72,24 @@ inline std::string xml_text(const std::string& s) {
 }
 }  // namespace detail
 
-/// The scene in four panels of `panel` pixels (clamped to 40..4000). Points and segments that
-/// are not finite, or far outside their panel, are left out rather than written as "nan".
+/// The longest of 1, 2, 5 x 10^k metres (1 mm to 1 m) that is at most `pixels` long at `scale`
+/// pixels per metre: a scale bar's length.
+inline double scale_bar_length(double scale, double pixels) {
+  double best = 0.001;
+  for (double decade = 0.001; decade <= 1.0; decade *= 10.0) {
+    for (const double m : {1.0, 2.0, 5.0}) {
+      if (m * decade * scale <= pixels) best = m * decade;
+    }
+  }
+  return best;
+}
+
+/// The scene in four panels of `panel` pixels (clamped to 40..4000), each with a scale bar, and a
+/// legend below them. Points and segments that are not finite, or far outside their panel, are
+/// left out rather than written as "nan".
 inline std::string to_svg(const SvgScene& scene, int panel = 420) {
   panel = std::clamp(panel, 40, 4000);
+  const std::vector<PlacedCapsule>& hand = !scene.hand.empty() || !scene.grasp ? scene.hand : scene.grasp->hand_capsules;
   struct View {
     const char* name;
     Eigen::Matrix<double, 2, 3> projection;  // rows: screen right, screen up
@@ -84,12 +111,13 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     return out;
   };
   std::vector<Eigen::Vector3d> fit = finite_only(scene.sampled);
-  for (const auto& c : scene.hand) {
+  for (const auto& c : hand) {
     for (const auto& p : finite_only({c.a, c.b})) fit.push_back(p);
   }
   if (fit.empty()) fit = finite_only(scene.cloud);
   std::ostringstream svg;
-  const int width = 2 * panel, height = 2 * panel + 30;
+  const int legend = 24;
+  const int width = 2 * panel, height = 2 * panel + 30 + legend;
   svg << "<svg xmlns='http://www.w3.org/2000/svg' width='" << width << "' height='" << height << "' viewBox='0 0 " << width << ' ' << height
       << "' font-family='sans-serif' font-size='12'>\n<rect width='100%' height='100%' fill='white'/>\n";
   svg << "<text x='8' y='18' font-size='14'>" << detail::xml_text(scene.title) << "</text>\n";
@@ -116,24 +144,25 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     for (std::size_t i = 0; i < scene.cloud.size(); i += stride) {
       const auto s = to_screen(scene.cloud[i]);
       if (!inside(s)) continue;
-      std::snprintf(buf, sizeof buf, "<circle cx='%.0f' cy='%.0f' r='0.9' fill='#bbb'/>", s.x(), s.y());
+      std::snprintf(buf, sizeof buf, "<circle cx='%.0f' cy='%.0f' r='0.9' fill='%s'/>", s.x(), s.y(), kSvgCloud);
       svg << buf;
     }
     svg << '\n';
     for (const auto& p : scene.sampled) {
       const auto s = to_screen(p);
       if (!inside(s)) continue;
-      std::snprintf(buf, sizeof buf, "<circle cx='%.1f' cy='%.1f' r='1.8' fill='#3672c9'/>", s.x(), s.y());
+      std::snprintf(buf, sizeof buf, "<circle cx='%.1f' cy='%.1f' r='1.8' fill='%s'/>", s.x(), s.y(), kSvgSampled);
       svg << buf;
     }
     svg << '\n';
-    for (const auto& c : scene.hand) {
+    for (const auto& c : hand) {
       const auto a = to_screen(c.a), b = to_screen(c.b);
       if (!drawable(a) || !drawable(b) || !std::isfinite(c.radius)) continue;
-      const bool palm = c.part != nullptr && std::string(c.part) == "palm";
+      const bool into = c.depth > scene.max_intrusion;  // false for NaN: a distal capsule is not checked
+      const char* colour = into ? kSvgIntruding : c.part == "palm" ? kSvgPalm : kSvgPhalanx;
       std::snprintf(buf, sizeof buf,
-                    "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='0.55' stroke-width='%.1f' stroke-linecap='round'/>",
-                    a.x(), a.y(), b.x(), b.y(), palm ? "#7a5230" : "#d08a3c", std::clamp(2.0 * c.radius * scale, 1.0, double(panel)));
+                    "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='%s' stroke-width='%.1f' stroke-linecap='round'/>",
+                    a.x(), a.y(), b.x(), b.y(), colour, into ? "0.8" : "0.55", std::clamp(2.0 * c.radius * scale, 1.0, double(panel)));
       svg << buf << '\n';
     }
     if (scene.grasp) {
@@ -148,19 +177,42 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
           const Eigen::Vector3d d = std::cos(half) * n + std::sin(half) * (std::cos(phi) * u + std::sin(phi) * w);
           const auto e = to_screen(c.position + length * d);
           if (!drawable(e)) continue;
-          std::snprintf(buf, sizeof buf, "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#e06666' stroke-width='0.8'/>", p.x(), p.y(), e.x(), e.y());
+          std::snprintf(buf, sizeof buf, "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-width='0.8'/>", p.x(), p.y(), e.x(), e.y(),
+                        kSvgCone);
           svg << buf;
         }
         const auto e = to_screen(c.position + 1.3 * length * n);
         std::snprintf(buf, sizeof buf,
-                      "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='#b00' stroke-width='1.6'/><circle cx='%.1f' cy='%.1f' r='4' fill='#d00'/>\n",
-                      p.x(), p.y(), e.x(), e.y(), p.x(), p.y());
+                      "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-width='1.6'/><circle cx='%.1f' cy='%.1f' r='4' fill='%s'/>\n",
+                      p.x(), p.y(), e.x(), e.y(), kSvgContact, p.x(), p.y(), kSvgContact);
         svg << buf;
       }
     }
+    // The scale bar, bottom left: a round length of at most a quarter of the panel.
+    const double bar = scale_bar_length(scale, panel / 4.0);
+    std::snprintf(buf, sizeof buf,
+                  "<line x1='%d' y1='%d' x2='%.1f' y2='%d' stroke='black' stroke-width='2'/><text x='%d' y='%d'>%g cm</text>\n", ox + 10,
+                  oy + panel - 12, ox + 10 + bar * scale, oy + panel - 12, ox + 10, oy + panel - 18, bar * 100.0);
+    svg << buf;
     svg << "</g>\n";
   }
-  svg << "</svg>\n";
+  // The legend, one swatch per kind of mark.
+  struct Key {
+    const char* colour;
+    const char* text;
+  };
+  const Key keys[] = {{kSvgCloud, "cloud"}, {kSvgSampled, "sampled points"}, {kSvgContact, "contacts, normals and friction cones"},
+                      {kSvgPalm, "palm"}, {kSvgPhalanx, "phalanges"}, {kSvgIntruding, "into the object"}};
+  int x = 8;
+  const int y = 2 * panel + 30 + legend / 2;
+  svg << "<g font-size='11'>";
+  for (const Key& k : keys) {
+    std::snprintf(buf, sizeof buf, "<rect x='%d' y='%d' width='12' height='8' fill='%s'/><text x='%d' y='%d'>%s</text>", x, y - 5, k.colour,
+                  x + 16, y + 3, k.text);
+    svg << buf;
+    x += 16 + 7 * static_cast<int>(std::string_view(k.text).size()) + 14;
+  }
+  svg << "</g>\n</svg>\n";
   return svg.str();
 }
 

@@ -1,0 +1,143 @@
+// Pre-grasps and approaches (trigrasp/planner/approach.hpp), checked against the models' own
+// kinematics and an analytic object: the pre-grasp is the grasp's palm backed off along the
+// approach, its hand open and within the joint limits, its arm joints reaching it; a clear
+// approach stays out of the true sphere all the way in (sampled finer than the planner does); an
+// obstacle on the approach is found and the blocked grasp ranks after the clear one.
+#include <trigrasp/pipeline.hpp>
+#include <trigrasp/sensor/single_view.hpp>
+
+#include <doctest/doctest.h>
+
+using namespace trigrasp;
+
+namespace {
+
+const Eigen::Vector3d kCentre(-0.3, 0.0, -0.05);  // root frame
+constexpr double kRadius = 0.035;
+
+PlanResult plan_sphere() {
+  const sensor::View view = sensor::render({sensor::Sphere{kCentre, kRadius}}, sensor::icub_eyes_looking_at(kCentre), sensor::NoiseModel{}, 3);
+  PlanOptions o;
+  o.viewpoint = sensor::icub_eyes_looking_at(kCentre).position;
+  o.mu = std::tan(0.8);
+  return plan(view.points, o);
+}
+
+// How far a capsule (segment a-b, radius r) goes into a sphere: r + R - distance(centre, segment).
+double capsule_into_sphere(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double r, const Eigen::Vector3d& centre, double radius) {
+  const Eigen::Vector3d ab = b - a;
+  const double t = ab.squaredNorm() > 0.0 ? std::clamp((centre - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+  return r + radius - (a + t * ab - centre).norm();
+}
+
+}  // namespace
+
+TEST_CASE("pre-grasp: backed off along the approach, the hand open within its limits, the arm reaching it") {
+  const PlanResult r = plan_sphere();
+  REQUIRE(r.found());
+  const PlanOptions defaults;
+  int checked = 0, clear = 0;
+  for (const Grasp& g : r.grasps) {
+    if (!g.usable()) continue;
+    CAPTURE(checked);
+    const PreGrasp& pre = g.pre_grasp;
+    REQUIRE(pre.planned);
+    ++checked;
+    const Side side = g.manipulator == 0 ? Side::Right : Side::Left;
+    const BasicIcubHand<> hand(side);
+    const BasicIcubArm<> arm(side);
+    // The palm moved back by the distance along a unit direction, its rotation kept.
+    CHECK(pre.approach_direction.norm() == doctest::Approx(1.0));
+    CHECK((pre.palm_in_root.translation() - (g.palm_in_root.translation() - defaults.approach.distance * pre.approach_direction)).norm() < 1e-9);
+    CHECK((pre.palm_in_root.linear() - g.palm_in_root.linear()).norm() < 1e-9);
+    // The direction points from the palm toward the contacts.
+    const Eigen::Vector3d centroid = (g.contacts[0].position + g.contacts[1].position + g.contacts[2].position) / 3.0;
+    CHECK((centroid - g.palm_in_root.translation()).dot(pre.approach_direction) > 0.0);
+    // The pre-shape within the limits, and open: its pads farther apart than the grasp's.
+    const BasicIcubHand<>::Joints q_pre = pre.hand_joints, q = g.hand_joints;
+    CHECK((q_pre - hand.lower_limits()).minCoeff() >= 0.0);
+    CHECK((hand.upper_limits() - q_pre).minCoeff() >= 0.0);
+    const auto spread = [&](const BasicIcubHand<>::Joints& joints) {
+      const auto tips = hand.fingertips(joints);
+      return (tips[0].position - tips[1].position).norm() + (tips[0].position - tips[2].position).norm() +
+             (tips[1].position - tips[2].position).norm();
+    };
+    CHECK(spread(q_pre) >= spread(q) - 1e-12);
+    // The arm's forward kinematics at the pre-grasp joints: on the pre-grasp within the tolerances.
+    REQUIRE(pre.arm_joints.size() == 10);
+    const Eigen::Isometry3d reached = arm.end_effector(BasicIcubArm<>::Joints(pre.arm_joints));
+    if (pre.reachable) {
+      CHECK((reached.translation() - pre.palm_in_root.translation()).norm() <= defaults.arm.ik.position_tolerance + 1e-9);
+      CHECK(Eigen::AngleAxisd(reached.linear() * pre.palm_in_root.linear().transpose()).angle() <= defaults.arm.ik.orientation_tolerance + 1e-9);
+      CHECK((BasicIcubArm<>::Joints(pre.arm_joints) - arm.lower_limits()).minCoeff() >= 0.0);
+      CHECK((arm.upper_limits() - BasicIcubArm<>::Joints(pre.arm_joints)).minCoeff() >= 0.0);
+    }
+    if (!pre.clear) {
+      CHECK_FALSE(pre.reason.empty());
+      continue;
+    }
+    ++clear;
+    // A clear approach, sampled every millimetre against the true sphere (the palm and the
+    // phalanges, the pads left out, as the planner does), within the 2 mm by which the completed
+    // view may differ from the truth.
+    double deepest = -1.0, at_grasp = -1.0;
+    for (int k = 0; k <= 50; ++k) {
+      const double s = k / 50.0;
+      const Eigen::Isometry3d palm = Eigen::Translation3d(-(1.0 - s) * defaults.approach.distance * pre.approach_direction) * g.palm_in_root;
+      const BasicIcubHand<>::Joints qs = q_pre + s * (q - q_pre);
+      const auto tips = hand.fingertips(qs);
+      for (const Capsule& c : hand.capsules(qs)) {
+        if (is_pad_centre(c.a, tips) || is_pad_centre(c.b, tips)) continue;
+        const double d = capsule_into_sphere(palm * c.a, palm * c.b, c.radius, kCentre, kRadius);
+        deepest = std::max(deepest, d);
+        if (k == 50) at_grasp = std::max(at_grasp, d);
+      }
+    }
+    CAPTURE(pre.path_depth);
+    CAPTURE(g.intrusion);
+    // A clear grasp's approach stays out of the truth; an intruding grasp's (usable without
+    // require_clear) goes no deeper on the way in than the grasp itself.
+    if (g.clear) CHECK(deepest < 0.002);
+    else CHECK(deepest <= at_grasp + 0.002);
+  }
+  MESSAGE(clear << " of " << checked << " usable grasps have a clear approach");
+  CHECK(checked >= 1);
+  CHECK(clear >= 1);
+  CHECK(r.best().pre_grasp.clear);  // the ranking puts a clear approach first when there is one
+}
+
+TEST_CASE("pre-grasp: an obstacle on the approach blocks it, with the reason, and the grasp ranks after a clear one") {
+  const PlanResult r = plan_sphere();
+  REQUIRE(r.found());
+  const Grasp& best = r.best();
+  REQUIRE(best.pre_grasp.clear);
+  const auto manipulators = icub_manipulators();
+  const auto& man = best.manipulator == 0 ? std::get<0>(manipulators) : std::get<1>(manipulators);
+  // A 3 cm sphere around the pre-grasp's palm: far from the grasp, in the way of the approach.
+  const Ellipsoid blocker = Ellipsoid::sphere(best.pre_grasp.palm_in_root.translation(), 0.03);
+  const PlanOptions o;
+  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, blocker, nullptr);
+  CHECK(blocked.planned);
+  CHECK_FALSE(blocked.path_clear);
+  CHECK_FALSE(blocked.clear);
+  CHECK(blocked.path_depth > 0.01);
+  CHECK(blocked.reason.find("approach goes") != std::string::npos);
+  // The same grasp against a far-away object: clear.
+  const PreGrasp free = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion,
+                                               Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01), nullptr);
+  CHECK(free.path_clear);
+  // Ranked: the blocked copy, given first, goes after the clear one.
+  Grasp a = best, b = best;
+  a.pre_grasp = blocked;
+  b.pre_grasp = free;
+  CHECK(a.approach_blocked());
+  CHECK_FALSE(b.approach_blocked());
+  std::vector<Grasp> grasps{a, b};
+  detail::rank_grasps(grasps, o.ranking);
+  CHECK_FALSE(grasps[0].approach_blocked());
+  CHECK(grasps[1].approach_blocked());
+  // Not planned is not blocked.
+  Grasp c = best;
+  c.pre_grasp = PreGrasp{};
+  CHECK_FALSE(c.approach_blocked());
+}
