@@ -41,7 +41,10 @@ TEST_CASE("pre-grasp: backed off along the approach, the hand open within its li
     if (!g.usable()) continue;
     CAPTURE(checked);
     const PreGrasp& pre = g.pre_grasp;
-    REQUIRE(pre.planned);
+    if (!pre.planned) {  // ranked after one whose approach is clear: not needed
+      CHECK(r.best().pre_grasp.clear);
+      continue;
+    }
     ++checked;
     const Side side = g.manipulator == 0 ? Side::Right : Side::Left;
     const BasicIcubHand<> hand(side);
@@ -100,7 +103,19 @@ TEST_CASE("pre-grasp: backed off along the approach, the hand open within its li
     if (g.clear) CHECK(deepest < 0.002);
     else CHECK(deepest <= at_grasp + 0.002);
   }
-  MESSAGE(clear << " of " << checked << " usable grasps have a clear approach");
+  // Planned in ranking order, four at a time, until the first clear approach: every reached
+  // grasp ranked before it has its pre-grasp, and at least four (or all) are planned.
+  std::size_t planned = 0, reached = 0;
+  bool seen_clear = false;
+  for (const Grasp& g : r.grasps) {
+    if (!(g.hand_ik_success && g.reachable)) continue;
+    ++reached;
+    if (g.pre_grasp.planned) ++planned;
+    if (!seen_clear) CHECK(g.pre_grasp.planned);
+    seen_clear = seen_clear || (g.pre_grasp.planned && g.pre_grasp.clear);
+  }
+  CHECK(planned >= std::min<std::size_t>(defaults.approach.grasps, reached));
+  MESSAGE(clear << " of " << checked << " planned pre-grasps have a clear approach; " << planned << " of " << reached << " reached grasps planned");
   CHECK(checked >= 1);
   CHECK(clear >= 1);
   CHECK(r.best().pre_grasp.clear);  // the ranking puts a clear approach first when there is one

@@ -93,8 +93,8 @@ trigrasp::PlanOptions options_from(const py::kwargs& kwargs) {
       TRIGRASP_OPTION(start_samples),      TRIGRASP_OPTION(min_passes),      TRIGRASP_OPTION(pad_standoff),
       TRIGRASP_OPTION(phalanx_clearance)};
   static const Setters<ArmStageOptions> arm{TRIGRASP_OPTION(hand_arm_rounds), TRIGRASP_OPTION(joint_hand_arm)};
-  static const Setters<ApproachOptions> approach{TRIGRASP_OPTION(enabled), TRIGRASP_OPTION(distance), TRIGRASP_OPTION(opening),
-                                                 TRIGRASP_OPTION(path_step)};
+  static const Setters<ApproachOptions> approach{TRIGRASP_OPTION(enabled), TRIGRASP_OPTION(grasps), TRIGRASP_OPTION(distance),
+                                                 TRIGRASP_OPTION(opening), TRIGRASP_OPTION(path_step)};
   static const Setters<RankingOptions> ranking{TRIGRASP_OPTION(cost_tie), TRIGRASP_OPTION(max_intrusion), TRIGRASP_OPTION(require_clear)};
   static const Setters<FallbackOptions> fallbacks{TRIGRASP_OPTION(reserve_triplets_per_shape), TRIGRASP_OPTION(hidden_contacts),
                                                   TRIGRASP_OPTION(near_top_search),            TRIGRASP_OPTION(near_top_band),

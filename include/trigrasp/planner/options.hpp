@@ -148,17 +148,20 @@ struct ArmStageOptions {
   }
 };
 
-/// The pre-grasp and approach of each grasp the arm reaches (trigrasp/planner/approach.hpp): a grasp
-/// whose straight approach goes into the completed object, or whose pre-grasp the arm does not
-/// reach, ranks after those whose approach is clear.
+/// The pre-grasp and approach of the grasps the arm reaches (trigrasp/planner/approach.hpp): a
+/// grasp whose straight approach goes into the completed object, or whose pre-grasp the arm does
+/// not reach, ranks after those whose approach is clear. Planned in ranking order, `grasps` at a
+/// time, until the best-ranked one has a clear approach.
 struct ApproachOptions {
   bool enabled = true;
+  std::size_t grasps = 4;    ///< pre-grasps planned at a time (at least this many, when there are)
   double distance = 0.05;    ///< metres the palm backs off along the approach
   double opening = 0.5;      ///< of the way from the grasp's joints to the limits that open the hand
   double path_step = 0.005;  ///< metres of palm travel between the path's samples
 
   /// `w`: how the error names the group.
   void validate(const char* w = "ApproachOptions") const {
+    if (grasps < 1) detail::throw_invalid(w, "grasps", grasps, "must be at least 1");
     detail::require_positive(w, "distance", distance);
     if (!(opening >= 0.0 && opening <= 1.0)) detail::throw_invalid(w, "opening", opening, "must be in [0, 1]");
     detail::require_positive(w, "path_step", path_step);

@@ -398,29 +398,40 @@ class PlanRun {
     }
   }
 
-  // The pre-grasp and approach of every grasp the hand IK solved and the arm reaches (usable, or
-  // refused only by require_clear, so that both rank alike), on the plan's threads.
-  void plan_approaches() {
+  // Pre-grasps in ranking order, ApproachOptions::grasps at a time, among the grasps the hand IK
+  // solved and the arm reaches (usable, or refused only by require_clear, so that both rank
+  // alike), until the first of them whose approach is clear: every grasp ranked before it has its
+  // pre-grasp, and the ranking (approach before robustness) is redone after each batch. Returns
+  // with the grasps ranked.
+  void rank_with_approaches() {
+    rank_grasps(result_.grasps, options_.ranking);
     if (!options_.approach.enabled) return;
-    std::vector<std::size_t> usable;
-    for (std::size_t i = 0; i < result_.grasps.size(); ++i) {
-      if (result_.grasps[i].hand_ik_success && result_.grasps[i].reachable) usable.push_back(i);
-    }
-    if (usable.empty()) return;
-    const ArmIkOptions arm = options_.arm.ik;
     const SurfaceModel* const surf = surface();  // made here, once: not inside the workers
-    parallel_for_each_index(usable.size(), resolve_threads(options_.threads), [&](std::size_t k) {
-      Grasp& g = result_.grasps[usable[k]];
-      if (clock_.remaining() <= 0.0) {
-        g.pre_grasp.reason = "not planned: the time budget ran out";
-        return;
+    const auto reached = [](const Grasp& g) { return g.hand_ik_success && g.reachable; };
+    for (;;) {
+      std::vector<std::size_t> batch;
+      for (std::size_t i = 0; i < result_.grasps.size() && batch.size() < options_.approach.grasps; ++i) {
+        const Grasp& g = result_.grasps[i];
+        if (!reached(g)) continue;
+        if (g.pre_grasp.planned && g.pre_grasp.clear) break;
+        if (!g.pre_grasp.planned && g.pre_grasp.reason.empty()) batch.push_back(i);
       }
-      ArmIkOptions a = arm;
-      a.time_budget = std::min(a.time_budget, std::max(1e-4, clock_.remaining()));
-      visit_at(manipulators_, g.manipulator, [&](const auto& man) {
-        g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf);
+      if (batch.empty()) return;
+      parallel_for_each_index(batch.size(), resolve_threads(options_.threads), [&](std::size_t k) {
+        Grasp& g = result_.grasps[batch[k]];
+        if (clock_.remaining() <= 0.0) {
+          g.pre_grasp.reason = "not planned: the time budget ran out";
+          return;
+        }
+        ArmIkOptions a = options_.arm.ik;
+        a.time_budget = std::min(a.time_budget, std::max(1e-4, clock_.remaining()));
+        visit_at(manipulators_, g.manipulator, [&](const auto& man) {
+          g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf);
+        });
+        if (!g.pre_grasp.planned && g.pre_grasp.reason.empty()) g.pre_grasp.reason = "not planned";
       });
-    });
+      rank_grasps(result_.grasps, options_.ranking);
+    }
   }
 
   PlanResult finish() {
@@ -438,10 +449,9 @@ class PlanRun {
       else result_.deadline_hit = true;
       if (r.timed_out) result_.deadline_hit = true;
     }
-    plan_approaches();
+    rank_with_approaches();
     // A step skipped for want of time (a fallback search, a round, a retry) cut the plan short too.
     if (clock_.remaining() <= 0.0) result_.deadline_hit = true;
-    rank_grasps(result_.grasps, options_.ranking);
     result_.seconds.total = clock_.elapsed();
     if (auto why = no_grasp_reason(result_.grasps, options_.ranking)) return fail(result_, why->first, std::move(why->second), clock_);
     return std::move(result_);

@@ -32,7 +32,9 @@ struct PlacedCapsule {
 /// Where the hand waits before a grasp, and whether the straight way in is clear (root frame;
 /// trigrasp/planner/approach.hpp).
 struct PreGrasp {
-  bool planned = false;  ///< false: not planned (no hand solution the arm reaches, the budget ran out, or ApproachOptions::enabled is off)
+  /// False: not planned (no hand solution the arm reaches; ranked after a grasp whose approach is
+  /// clear, ApproachOptions; the budget ran out; or approaches are off).
+  bool planned = false;
   Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();  ///< the grasp's palm backed off along approach_direction
   Eigen::Vector3d approach_direction = Eigen::Vector3d::Zero();   ///< unit: the palm moves along it into the grasp
   Eigen::VectorXd hand_joints;  ///< radians, the open pre-shape, within the joint limits
@@ -98,7 +100,7 @@ struct Grasp {
   Eigen::Isometry3d reached_palm_in_root = Eigen::Isometry3d::Identity();
   /// The hand's capsules (palm and phalanges) at hand_joints and reached_palm_in_root, root frame.
   std::vector<PlacedCapsule> hand_capsules;
-  PreGrasp pre_grasp;  ///< when the hand IK succeeded and the arm reaches (PlanOptions::approach)
+  PreGrasp pre_grasp;  ///< see PreGrasp::planned and ApproachOptions
 
   /// A pre-grasp was planned and its approach is not clear: ranks after the clear ones.
   bool approach_blocked() const { return pre_grasp.planned && !pre_grasp.clear; }
