@@ -20,6 +20,11 @@ PlanResult plan_sphere() {
   PlanOptions o;
   o.viewpoint = sensor::icub_eyes_looking_at(kCentre).position;
   o.mu = std::tan(0.8);
+  // Generous: the pre-grasps come last in a plan, and a sanitizer build spends the default 1 s
+  // before them (then none is planned, "the time budget ran out").
+  o.time_budget = 30.0;
+  o.hand_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   return plan(view.points, o);
 }
 
