@@ -61,6 +61,7 @@
 // options after it override it.
 //
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
+#include "../tests/support/robotiq_3f.hpp"
 #include "shared_data.hpp"
 
 #include <trigrasp/eval/harness.hpp>
@@ -77,21 +78,11 @@ using namespace trigrasp;
 
 namespace {
 
-// The Robotiq 3-finger from its URDF (../shared/data/urdf), its realistic joint limits (the file's
-// are placeholders; data/README.md), on a free-floating palm.
+// The Robotiq 3-finger from its URDF (../shared/data/urdf) with its realistic joint limits, on a
+// free-floating palm.
 UrdfHand robotiq_hand(const std::string& data_dir) {
-  UrdfHandOptions o;
-  o.name = "robotiq-3f";
-  o.palm_link = "palm";
-  o.tip_links = {"finger_1_link_3", "finger_2_link_3", "finger_middle_link_3"};
-  for (const char* f : {"finger_1", "finger_2", "finger_middle"}) {
-    o.limits.push_back({std::string(f) + "_joint_1", 0.0, 1.2217});
-    o.limits.push_back({std::string(f) + "_joint_2", 0.0, 1.5708});
-    o.limits.push_back({std::string(f) + "_joint_3", -0.6632, 1.0471});
-  }
-  o.limits.push_back({"palm_finger_1_joint", -0.16, 0.25});
-  o.limits.push_back({"palm_finger_2_joint", -0.25, 0.16});
-  return UrdfHand::from_file((std::filesystem::path(data_dir) / "urdf" / "robotiq-3f-gripper_articulated.urdf").string(), o);
+  return UrdfHand::from_file((std::filesystem::path(data_dir) / "urdf" / "robotiq-3f-gripper_articulated.urdf").string(),
+                             test::robotiq_3f_options());
 }
 
 }  // namespace

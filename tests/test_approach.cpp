@@ -15,8 +15,13 @@ namespace {
 const Eigen::Vector3d kCentre(-0.3, 0.0, -0.05);  // root frame
 constexpr double kRadius = 0.035;
 
-PlanResult plan_sphere() {
-  const sensor::View view = sensor::render({sensor::Sphere{kCentre, kRadius}}, sensor::icub_eyes_looking_at(kCentre), sensor::NoiseModel{}, 3);
+const sensor::View& sphere_view() {
+  static const sensor::View view =
+      sensor::render({sensor::Sphere{kCentre, kRadius}}, sensor::icub_eyes_looking_at(kCentre), sensor::NoiseModel{}, 3);
+  return view;
+}
+
+PlanOptions sphere_options() {
   PlanOptions o;
   o.viewpoint = sensor::icub_eyes_looking_at(kCentre).position;
   o.mu = std::tan(0.8);
@@ -25,7 +30,17 @@ PlanResult plan_sphere() {
   o.time_budget = 30.0;
   o.hand_ik.time_budget = 30.0;
   o.arm.ik.time_budget = 30.0;
-  return plan(view.points, o);
+  return o;
+}
+
+PlanResult plan_sphere() { return plan(sphere_view().points, sphere_options()); }
+
+// The sphere's best grasp, whose approach is clear; planned once for the tests that only read it.
+const Grasp& best_with_clear_approach() {
+  static const PlanResult r = plan_sphere();
+  REQUIRE(r.found());
+  REQUIRE(r.best().pre_grasp.clear);
+  return r.best();
 }
 
 // How far a capsule (segment a-b, radius r) goes into a sphere: r + R - distance(centre, segment).
@@ -127,16 +142,13 @@ TEST_CASE("pre-grasp: backed off along the approach, the hand open within its li
 }
 
 TEST_CASE("pre-grasp: an obstacle on the approach blocks it, with the reason, and the grasp ranks after a clear one") {
-  const PlanResult r = plan_sphere();
-  REQUIRE(r.found());
-  const Grasp& best = r.best();
-  REQUIRE(best.pre_grasp.clear);
+  const Grasp& best = best_with_clear_approach();
   const auto manipulators = icub_manipulators();
   const auto& man = best.manipulator == 0 ? std::get<0>(manipulators) : std::get<1>(manipulators);
   // A 3 cm sphere around the pre-grasp's palm: far from the grasp, in the way of the approach.
   const Ellipsoid blocker = Ellipsoid::sphere(best.pre_grasp.palm_in_root.translation(), 0.03);
   const PlanOptions o;
-  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, blocker, nullptr);
+  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, blocker, nullptr, std::nullopt);
   CHECK(blocked.planned);
   CHECK_FALSE(blocked.path_clear);
   CHECK_FALSE(blocked.clear);
@@ -144,7 +156,7 @@ TEST_CASE("pre-grasp: an obstacle on the approach blocks it, with the reason, an
   CHECK(blocked.reason.find("approach goes") != std::string::npos);
   // The same grasp against a far-away object: clear.
   const PreGrasp free = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion,
-                                               Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01), nullptr);
+                                               Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01), nullptr, std::nullopt);
   CHECK(free.path_clear);
   // Ranked: the blocked copy, given first, goes after the clear one.
   Grasp a = best, b = best;
@@ -160,4 +172,91 @@ TEST_CASE("pre-grasp: an obstacle on the approach blocks it, with the reason, an
   Grasp c = best;
   c.pre_grasp = PreGrasp{};
   CHECK_FALSE(c.approach_blocked());
+}
+
+TEST_CASE("support plane: a table across the approach blocks it, with the reason, and the grasp itself stays clear") {
+  const Grasp& best = best_with_clear_approach();
+  const auto manipulators = icub_manipulators();
+  const auto& man = best.manipulator == 0 ? std::get<0>(manipulators) : std::get<1>(manipulators);
+  const PlanOptions o;
+  // A plane facing along the approach, 1 cm behind the grasp's hindmost capsule: the grasp is
+  // above it, the pre-grasp (5 cm back) below.
+  const Eigen::Vector3d n = best.pre_grasp.approach_direction;
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const PlacedCapsule& c : best.hand_capsules) lowest = std::min({lowest, n.dot(c.a) - c.radius, n.dot(c.b) - c.radius});
+  const Eigen::Hyperplane<double, 3> table(n, -(lowest - 0.01));
+  const Ellipsoid far_away = Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01);
+  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, far_away, nullptr, table);
+  CHECK(blocked.planned);
+  CHECK_FALSE(blocked.path_clear);
+  CHECK(blocked.path_table_depth > 0.02);
+  CHECK(blocked.reason.find("below the table") != std::string::npos);
+  // The grasp's own capsules, at the hand's forward kinematics: 1 cm above it.
+  const BasicIcubHand<> hand(best.manipulator == 0 ? Side::Right : Side::Left);
+  const double depth = detail::table_depth(hand, best.hand_joints, best.reached_palm_in_root, table);
+  CHECK(depth == doctest::Approx(-0.01).epsilon(1e-6));
+  // Moved 6 cm further back, the table is behind the whole approach: clear.
+  const Eigen::Hyperplane<double, 3> behind(n, -(lowest - 0.06));
+  CHECK(detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, far_away, nullptr, behind).path_clear);
+}
+
+TEST_CASE("support plane: no usable grasp puts any part of the hand below the table, and without it some would") {
+  // The sphere cut by a table 2 cm below its centre (the rendered view does not know it).
+  const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(kCentre.z() - 0.02));
+  const sensor::View& view = sphere_view();
+  PlanOptions o = sphere_options();
+  o.search.triplets_per_shape = 4;
+  // The capsules' lowest point above the table, from the hand's own kinematics at the reached palm.
+  auto height = [&](const Grasp& g) {
+    const BasicIcubHand<> hand(g.manipulator == 0 ? Side::Right : Side::Left);
+    double h = std::numeric_limits<double>::infinity();
+    for (const Capsule& c : hand.capsules(BasicIcubHand<>::Joints(g.hand_joints)))
+      h = std::min({h, table.signedDistance(g.reached_palm_in_root * c.a) - c.radius, table.signedDistance(g.reached_palm_in_root * c.b) - c.radius});
+    return h;
+  };
+  const PlanResult free = plan(view.points, o);
+  int below = 0;
+  for (const Grasp& g : free.grasps) below += g.hand_ik_success && g.reachable && height(g) < -o.ranking.max_intrusion;
+  MESSAGE(below << " of " << free.grasps.size() << " grasps planned without the table go below it");
+  CHECK(below >= 1);
+
+  o.support_plane = table;
+  const PlanResult r = plan(view.points, o);
+  int usable = 0;
+  for (const Grasp& g : r.grasps) {
+    if (!g.hand_ik_success) continue;
+    CHECK(g.table_depth == doctest::Approx(-height(g)).epsilon(1e-6));
+    CHECK(g.above_table == (height(g) >= -o.ranking.max_intrusion));
+    if (!g.usable()) continue;
+    ++usable;
+    CHECK(height(g) >= -o.ranking.max_intrusion);
+    if (g.pre_grasp.planned && g.pre_grasp.clear) CHECK(g.pre_grasp.path_table_depth <= o.ranking.max_intrusion);
+  }
+  if (!r.found()) {
+    CHECK(r.reason.find("below the table") != std::string::npos);
+  } else {
+    CHECK(usable >= 1);
+    CHECK(r.best().above_table);
+  }
+}
+
+TEST_CASE("support plane: a grasp below the table is not usable and ranks after one above it") {
+  Grasp above, under;
+  for (Grasp* g : {&above, &under}) {
+    g->hand_ik_success = true;
+    g->reachable = true;
+  }
+  under.table_depth = 0.004;
+  under.above_table = false;
+  under.hand_ik_cost = -1.0;  // cheaper, still after
+  CHECK(above.usable());
+  CHECK_FALSE(under.usable());
+  std::vector<Grasp> grasps{under, above};
+  detail::rank_grasps(grasps, RankingOptions{});
+  CHECK(grasps[0].above_table);
+  std::vector<Grasp> only_under{under};
+  const auto why = detail::no_grasp_reason(only_under, RankingOptions{});
+  REQUIRE(why);
+  CHECK(why->second.find("below the table") != std::string::npos);
+  CHECK(why->second.find("4.0") != std::string::npos);
 }

@@ -2,6 +2,7 @@
 // mimic joints read from the Barrett URDF, the Robotiq 3-finger loaded; their Jacobians against
 // finite differences; the IK on a URDF hand; and broken input.
 #include "support/data.hpp"
+#include "support/robotiq_3f.hpp"
 
 #include <trigrasp/arm/icub_arm.hpp>
 #include <trigrasp/arm/urdf_arm.hpp>
@@ -53,21 +54,7 @@ UrdfHand barrett_from_urdf() {
   return UrdfHand::from_file(data_file("urdf/barrett_bh280.urdf"), o);
 }
 
-UrdfHand robotiq_from_urdf() {
-  UrdfHandOptions o;
-  o.name = "robotiq-3f";
-  o.palm_link = "palm";
-  o.tip_links = {"finger_1_link_3", "finger_2_link_3", "finger_middle_link_3"};
-  // The file's limits are placeholders (0..pi); the realistic ones (data/README.md):
-  for (const char* f : {"finger_1", "finger_2", "finger_middle"}) {
-    o.limits.push_back({std::string(f) + "_joint_1", 0.0, 1.2217});
-    o.limits.push_back({std::string(f) + "_joint_2", 0.0, 1.5708});
-    o.limits.push_back({std::string(f) + "_joint_3", -0.6632, 1.0471});
-  }
-  o.limits.push_back({"palm_finger_1_joint", -0.16, 0.25});
-  o.limits.push_back({"palm_finger_2_joint", -0.25, 0.16});
-  return UrdfHand::from_file(data_file("urdf/robotiq-3f-gripper_articulated.urdf"), o);
-}
+UrdfHand robotiq_from_urdf() { return UrdfHand::from_file(data_file("urdf/robotiq-3f-gripper_articulated.urdf"), test::robotiq_3f_options()); }
 
 template <class H>
 double worst_jacobian_error(const H& hand, int trials) {
@@ -156,6 +143,27 @@ TEST_CASE("URDF hands: mimic joints, limits and Jacobians (iCub, Barrett BH8-280
   const UrdfHand robotiq = robotiq_from_urdf();
   CHECK(robotiq.lower_limits().size() == 11);
   CHECK(robotiq.upper_limits().maxCoeff() < 1.6);  // the overrides, not the file's placeholder pi
+  // Each limit from the override whose pattern matches its name (finger_*_joint_3 and so on).
+  for (std::size_t k = 0; k < robotiq.actuated_joint_names().size(); ++k) {
+    const std::string& name = robotiq.actuated_joint_names()[k];
+    CAPTURE(name);
+    const auto i = static_cast<Eigen::Index>(k);
+    if (name.rfind("palm_finger_1", 0) == 0) CHECK(robotiq.upper_limits()[i] == 0.25);
+    else if (name.rfind("palm_finger_2", 0) == 0) CHECK(robotiq.lower_limits()[i] == -0.25);
+    else if (name.ends_with("_joint_1")) CHECK(robotiq.upper_limits()[i] == 1.2217);
+    else if (name.ends_with("_joint_2")) CHECK(robotiq.upper_limits()[i] == 1.5708);
+    else if (name.ends_with("_joint_3")) CHECK(robotiq.lower_limits()[i] == -0.6632);
+    else FAIL("unexpected joint");
+  }
+  UrdfHandOptions unmatched = test::robotiq_3f_options();
+  unmatched.limits.push_back({"thumb_*", 0.0, 1.0});
+  CHECK_THROWS_WITH_AS((void)UrdfHand::from_file(data_file("urdf/robotiq-3f-gripper_articulated.urdf"), unmatched),
+                       doctest::Contains("matches no joint"), std::invalid_argument);
+  CHECK(detail::matches_pattern("finger_*_joint_1", "finger_middle_joint_1"));
+  CHECK(detail::matches_pattern("*", ""));
+  CHECK(detail::matches_pattern("a*b*c", "abc"));
+  CHECK_FALSE(detail::matches_pattern("finger_*_joint_1", "finger_1_joint_2"));
+  CHECK_FALSE(detail::matches_pattern("a*b", "ab_"));
   const UrdfHand icub = icub_from_urdf(Side::Right);
   for (const UrdfHand* h : {&barrett, &robotiq, &icub}) {
     CAPTURE(h->name());

@@ -1,5 +1,6 @@
 // Plane geometry (trigrasp/geometry/polygon.hpp) against brute force.
 #include <trigrasp/geometry/polygon.hpp>
+#include <trigrasp/geometry/support_plane.hpp>
 #include <trigrasp/random.hpp>
 
 #include <doctest/doctest.h>
@@ -81,3 +82,40 @@ TEST_CASE("convex_hull_2d and smallest_rectangle agree with brute force") {
 // 1.1 and 0.4 mm with the outline's trimmed extents, and 0.43 and 0.42 mm with the box's
 // smallest rectangle (rectangular_top_middle; its outline middle at most 0.73 mm off, 1.38 mm
 // with the trimmed extents).
+
+TEST_CASE("fit_support_plane: a tilted table under a ball, with noise and clutter, found and turned toward the sensor") {
+  trigrasp::Rng rng(7);
+  const Eigen::Vector3d normal = Eigen::Vector3d(0.1, -0.2, 1.0).normalized();
+  const Eigen::Vector3d on_table(0.3, 0.1, -0.1);
+  const Eigen::Vector3d u = normal.unitOrthogonal(), w = normal.cross(u);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 3000; ++i)  // the table, 2 mm of noise
+    points.push_back(on_table + rng.uniform(-0.3, 0.3) * u + rng.uniform(-0.3, 0.3) * w + 0.002 * rng.normal() * normal);
+  for (int i = 0; i < 1500; ++i) {  // a ball on it
+    Eigen::Vector3d d(rng.normal(), rng.normal(), rng.normal());
+    points.push_back(on_table + 0.05 * normal + 0.05 * d.normalized());
+  }
+  for (int i = 0; i < 500; ++i) points.push_back(Eigen::Vector3d(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)));
+  points.push_back(Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN()));
+  const Eigen::Vector3d sensor = on_table + 0.6 * normal + 0.3 * u;
+  const auto fit = trigrasp::fit_support_plane(points, sensor);
+  REQUIRE(fit);
+  CHECK(fit->plane.normal().dot(normal) > std::cos(0.01));  // within 0.6 degrees, pointing up
+  CHECK(std::abs(fit->plane.signedDistance(on_table)) < 5e-4);
+  CHECK(fit->inliers >= 2900);
+  CHECK(fit->inliers < 3300);
+  // Seen from below, the same plane with its normal turned down.
+  const auto under = trigrasp::fit_support_plane(points, on_table - 0.6 * normal);
+  REQUIRE(under);
+  CHECK(under->plane.normal().dot(normal) < -std::cos(0.01));
+  // The same seed, the same plane.
+  const auto again = trigrasp::fit_support_plane(points, sensor);
+  CHECK(again->plane.coeffs() == fit->plane.coeffs());
+  // A ball alone: a slab of 2 band through its middle holds band / radius = 10% of its surface
+  // (Archimedes), so none holds 15%.
+  const std::vector<Eigen::Vector3d> ball(points.begin() + 3000, points.begin() + 4500);
+  trigrasp::SupportPlaneFitOptions strict;
+  strict.min_fraction = 0.15;
+  CHECK_FALSE(trigrasp::fit_support_plane(ball, sensor, strict));
+
+}

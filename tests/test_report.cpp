@@ -5,6 +5,7 @@
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/report/json.hpp>
+#include <trigrasp/report/svg.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
 #include <doctest/doctest.h>
@@ -55,11 +56,16 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
   o.viewpoint = sensor::icub_eyes_looking_at(kSphereCentre).position;
   o.mu = std::tan(0.8);
   o.root_frame = "icub_root";
+  // The table the sphere rests on, tilted a little: its coefficients and every depth below it come back.
+  const Eigen::Vector3d table_normal = Eigen::Vector3d(0.05, -0.03, 1.0).normalized();
+  o.support_plane = Eigen::Hyperplane<double, 3>(table_normal, kSphereCentre - 0.035 * table_normal);
   const PlanResult r = plan(view.points, o);
   REQUIRE(r.found());
   const Json json = test::parse_json(io::to_json(r));
-  CHECK(json["schema"].string == "trigrasp-plan/2");
+  CHECK(json["schema"].string == "trigrasp-plan/3");
   CHECK(json["frame"].string == "icub_root");
+  REQUIRE(json["support_plane"].size() == 4);
+  for (int c = 0; c < 4; ++c) CHECK(json["support_plane"][c].number == doctest::Approx(o.support_plane->coeffs()[c]).epsilon(1e-9));
   REQUIRE(json["grasps"].size() == r.grasps.size());
   int checked = 0;
   for (std::size_t k = 0; k < r.grasps.size() && checked < 4; ++k) {
@@ -85,13 +91,21 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
     // The capsules: the hand's own at the returned joints, placed at the reached palm.
     const auto capsules = hand.capsules(BasicIcubHand<>::Joints(g.hand_joints));
     REQUIRE(jg["hand_capsules"].size() == capsules.size());
+    double worst_below = -1.0;
     for (std::size_t c = 0; c < capsules.size(); ++c) {
       const Json& jc = jg["hand_capsules"][c];
       CHECK(jc["part"].string == capsules[c].part);
       CHECK(jc["radius"].number == doctest::Approx(capsules[c].radius).epsilon(1e-9));
       CHECK((vec3(jc["a"]) - reached * capsules[c].a).norm() < 1e-8);
       CHECK((vec3(jc["b"]) - reached * capsules[c].b).norm() < 1e-8);
+      // Below the table: the radius less the lower end's height above the plane.
+      const double height = std::min(table_normal.dot(reached * capsules[c].a - kSphereCentre),
+                                     table_normal.dot(reached * capsules[c].b - kSphereCentre)) + 0.035;
+      CHECK(jc["table_depth"].number == doctest::Approx(capsules[c].radius - height).epsilon(1e-6));
+      worst_below = std::max(worst_below, capsules[c].radius - height);
     }
+    CHECK(jg["table_depth"].number == doctest::Approx(worst_below).epsilon(1e-6));
+    CHECK(jg["above_table"].boolean == (worst_below <= o.ranking.max_intrusion));
 
     // A pad centre lies pad_radius out from its contact, along the normal, to within the IK's error.
     CHECK(jg["pad_radius"].number == doctest::Approx(hand.fingertip_radius()));
@@ -127,4 +141,34 @@ TEST_CASE("JSON report: a hand without an arm has no arm joints and is where the
     CHECK((vec3(jg["hand_capsules"][0]["a"]) - g.palm_in_root * capsules[0].a).norm() < 1e-8);
   }
   CHECK(checked >= 1);
+}
+
+TEST_CASE("SVG: a legend, a scale bar per panel, the table, and red capsules for those into the object or below the table") {
+  auto count = [](const std::string& s, const std::string& what) {
+    int n = 0;
+    for (std::size_t at = s.find(what); at != std::string::npos; at = s.find(what, at + 1)) ++n;
+    return n;
+  };
+  io::SvgScene scene;
+  scene.cloud = {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.05, 0.02, 0.03)};
+  scene.sampled = scene.cloud;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  // Clear; into the object; below the table; a pad capsule (depth NaN) above the table.
+  scene.hand = {PlacedCapsule{"palm", {0.0, 0.0, 0.05}, {0.02, 0.0, 0.05}, 0.01, -0.01, -0.04},
+                PlacedCapsule{"index", {0.0, 0.0, 0.03}, {0.0, 0.02, 0.03}, 0.005, 0.003, -0.02},
+                PlacedCapsule{"thumb", {0.0, 0.0, -0.01}, {0.0, 0.02, 0.0}, 0.005, -0.002, 0.004},
+                PlacedCapsule{"middle", {0.0, 0.0, 0.02}, {0.0, 0.02, 0.02}, 0.005, nan, -0.01}};
+  const std::string red = std::string("stroke='") + io::kSvgIntruding + "'";
+  // Without a table, only the capsule into the object is red.
+  const std::string no_table = io::to_svg(scene);
+  CHECK(count(no_table, red) == 4);  // one capsule, four panels
+  CHECK(count(no_table, "cm</text>") == 4);
+  CHECK(no_table.find(">into the object<") != std::string::npos);
+  CHECK(no_table.find("<polygon") == std::string::npos);
+  scene.table = Eigen::Hyperplane<double, 3>(Eigen::Vector3d::UnitZ(), 0.0);
+  const std::string with_table = io::to_svg(scene);
+  CHECK(count(with_table, red) == 8);  // and the one below the table
+  CHECK(count(with_table, "<polygon") == 4);
+  CHECK(with_table.find(">table<") != std::string::npos);
+  CHECK(with_table.find(">into object or table<") != std::string::npos);
 }

@@ -19,3 +19,4 @@
 #include "force_closure.hpp"
 #include "costs.hpp"
 #include "wrench_space.hpp"
+#include "geometry/support_plane.hpp"

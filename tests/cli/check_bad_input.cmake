@@ -86,7 +86,7 @@ endif()
 # 4. --json - writes only JSON to standard output.
 execute_process(COMMAND ${PLANNER} --json - RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 string(JSON schema ERROR_VARIABLE json_error GET "${out}" schema)
-if(NOT rc EQUAL 0 OR json_error OR NOT schema STREQUAL "trigrasp-plan/2")
+if(NOT rc EQUAL 0 OR json_error OR NOT schema STREQUAL "trigrasp-plan/3")
   set(failures "${failures}\n--json -: exit ${rc}, standard output is not the JSON (${json_error}):\n${out}")
 elseif(NOT err MATCHES "grasp")
   set(failures "${failures}\n--json -: the text report should go to standard error:\n${err}")

@@ -18,11 +18,13 @@
 
 #include <urdf_parser/urdf_parser.h>
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 namespace trigrasp {
 
@@ -72,6 +74,19 @@ inline std::string read_text_file(const std::string& path, const std::string& wh
 }
 }  // namespace detail
 
+namespace detail {
+/// `name` matches `pattern`, in which each '*' stands for any run of characters (none included).
+inline bool matches_pattern(std::string_view pattern, std::string_view name) {
+  const std::size_t star = pattern.find('*');
+  if (star == std::string_view::npos) return pattern == name;
+  if (name.substr(0, star) != pattern.substr(0, star)) return false;
+  const std::string_view rest = pattern.substr(star + 1);
+  for (std::size_t k = star; k <= name.size(); ++k)
+    if (matches_pattern(rest, name.substr(k))) return true;
+  return false;
+}
+}  // namespace detail
+
 struct UrdfHandOptions {
   std::string name = "urdf-hand";
   std::string palm_link;                  ///< the palm frame of the IK
@@ -88,10 +103,10 @@ struct UrdfHandOptions {
   };
   std::vector<Coupling> couplings;  ///< override or complete the URDF's <mimic>
   struct Limit {
-    std::string joint;
+    std::string joint;  ///< a joint's name, or a pattern in which '*' stands for any characters ("finger_*_joint_1")
     double lower = 0.0, upper = 0.0;
   };
-  std::vector<Limit> limits;  ///< override the URDF's limits of actuated joints
+  std::vector<Limit> limits;  ///< override the URDF's limits of actuated joints (the last that matches wins); each must match a joint
 
   double fingertip_radius = 0.0065;
   double max_triangle_area = kIcubMaxTriangleArea;
@@ -202,7 +217,7 @@ class UrdfHand {
         hi = j->limits->upper;
       }
       for (const auto& l : options.limits) {
-        if (l.joint == name) {
+        if (detail::matches_pattern(l.joint, name)) {
           lo = l.lower;
           hi = l.upper;
         }
@@ -215,7 +230,8 @@ class UrdfHand {
       return static_cast<int>(hand.actuated_names_.size() - 1);
     };
     for (const auto& l : options.limits) {
-      if (!model->getJoint(l.joint)) fail("limit override names joint '" + l.joint + "', which does not exist");
+      const bool any = std::any_of(model->joints_.begin(), model->joints_.end(), [&](const auto& j) { return detail::matches_pattern(l.joint, j.first); });
+      if (!any) fail("limit override names joint '" + l.joint + "', which matches no joint");
     }
     for (auto& finger : hand.fingers_) {
       for (auto& joint : finger.joints) {

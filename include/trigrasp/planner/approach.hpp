@@ -25,6 +25,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -59,10 +60,11 @@ typename HandIk<Hand>::Joints pre_shape(const Hand& hand, const typename HandIk<
 }
 
 /// The pre-grasp of `g` (a grasp of manipulator `man` the arm reaches): see the top of this file.
-/// `object` and `surface`: the completed view, as the ranking measures intrusion.
+/// `object` and `surface`: the completed view, as the ranking measures intrusion; `table`: the
+/// support plane, which no capsule (pads included) may go below by more than max_intrusion.
 template <class M>
 PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& options, const ArmIkOptions& arm_options, double max_intrusion,
-                        const Ellipsoid& object, const SurfaceModel* surface) {
+                        const Ellipsoid& object, const SurfaceModel* surface, const std::optional<Eigen::Hyperplane<double, 3>>& table) {
   using Hand = manipulator_hand_t<M>;
   using HandJoints = typename HandIk<Hand>::Joints;
   PreGrasp pre;
@@ -104,25 +106,36 @@ PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& opt
   // ranking's intrusion, so the path counts as clear when it goes no deeper than that or max_intrusion.
   const int steps = std::max(2, static_cast<int>(std::ceil(options.distance / options.path_step)));
   pre.path_depth = -std::numeric_limits<double>::infinity();
-  double worst_at = 0.0;
+  double worst_at = 0.0, worst_table_at = 0.0;
   for (int k = 0; k < steps; ++k) {
     const double s = static_cast<double>(k) / steps;
-    const Eigen::Isometry3d palm = Eigen::Translation3d(-(1.0 - s) * options.distance * pre.approach_direction) * g.palm_in_root;
-    const HandJoints qs = open + s * (q - open);
-    for (const double d : capsule_depths(man.hand, Eigen::VectorXd(qs), palm, object, surface)) {
+    const double back = (1.0 - s) * options.distance;
+    const Eigen::Isometry3d palm = Eigen::Translation3d(-back * pre.approach_direction) * g.palm_in_root;
+    const Eigen::VectorXd qs = open + s * (q - open);
+    for (const double d : capsule_depths(man.hand, qs, palm, object, surface)) {
       if (!std::isnan(d) && d > pre.path_depth) {
         pre.path_depth = d;
-        worst_at = (1.0 - s) * options.distance;
+        worst_at = back;
+      }
+    }
+    if (!table) continue;
+    for (const double d : capsule_table_depths(man.hand, qs, palm, *table)) {
+      if (d > pre.path_table_depth) {
+        pre.path_table_depth = d;
+        worst_table_at = back;
       }
     }
   }
-  const double allowed = std::max(max_intrusion, g.intrusion);
-  pre.path_clear = pre.path_depth <= allowed;
-  if (!pre.path_clear) {
-    const std::string blocked = "the approach goes " + std::to_string(pre.path_depth * 1e3) + " mm into the object " +
-                                std::to_string(worst_at * 1e3) + " mm before the grasp";
-    pre.reason = pre.reason.empty() ? blocked : blocked + "; " + pre.reason;
-  }
+  const bool into_object = pre.path_depth > std::max(max_intrusion, g.intrusion);
+  const bool under_table = pre.path_table_depth > max_intrusion;
+  pre.path_clear = !into_object && !under_table;
+  auto mm = [](double metres) { return std::to_string(metres * 1e3); };
+  std::string blocked;
+  if (into_object) blocked = "the approach goes " + mm(pre.path_depth) + " mm into the object " + mm(worst_at) + " mm before the grasp";
+  if (under_table)
+    blocked += (blocked.empty() ? "the approach goes " : "; and ") + mm(pre.path_table_depth) + " mm below the table " + mm(worst_table_at) +
+               " mm before the grasp";
+  if (!blocked.empty()) pre.reason = pre.reason.empty() ? blocked : blocked + "; " + pre.reason;
   pre.clear = pre.path_clear && pre.reachable;
 
   // The hand at the pre-grasp, where the arm's joints put it.
@@ -131,10 +144,7 @@ PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& opt
     using Arm = std::decay_t<decltype(man.arm)>;
     if (pre.arm_joints.size() == Arm::kJoints) reached = man.arm.end_effector(typename ArmIk<Arm>::Joints(pre.arm_joints)) * man.palm_in_end_effector;
   }
-  const auto capsules = man.hand.capsules(open);
-  const std::vector<double> depths = capsule_depths(man.hand, Eigen::VectorXd(open), reached, object, surface);
-  for (std::size_t k = 0; k < capsules.size(); ++k)
-    pre.hand_capsules.push_back(PlacedCapsule{capsules[k].part, reached * capsules[k].a, reached * capsules[k].b, capsules[k].radius, depths[k]});
+  pre.hand_capsules = placed_capsules(man.hand, Eigen::VectorXd(open), reached, object, surface, table);
   return pre;
 }
 

@@ -8,10 +8,14 @@
 #include "../hand/hand_model.hpp"
 #include "../ik/hand_ik.hpp"
 #include "../ik/surface.hpp"
+#include "result.hpp"
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <vector>
 
 namespace trigrasp::detail {
@@ -49,6 +53,45 @@ std::vector<double> capsule_depths(const Hand& hand, const Eigen::VectorXd& join
     depths.push_back(worst);
   }
   return depths;
+}
+
+/// How deep each capsule of `hand` at joints q, palm pose `palm`, goes below `table` (metres;
+/// <= 0: above it), pads included, in the order of hand.capsules(q): its radius less the height
+/// of its lower end (a segment's lowest point is one of its ends). `table`'s normal points up.
+template <class Hand>
+std::vector<double> capsule_table_depths(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm,
+                                         const Eigen::Hyperplane<double, 3>& table) {
+  const typename HandIk<Hand>::Joints q = joints;
+  std::vector<double> depths;
+  for (const Capsule& c : hand.capsules(q))
+    depths.push_back(c.radius - std::min(table.signedDistance(palm * c.a), table.signedDistance(palm * c.b)));
+  return depths;
+}
+
+/// The deepest of capsule_table_depths (-inf without a table).
+template <class Hand>
+double table_depth(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm,
+                   const std::optional<Eigen::Hyperplane<double, 3>>& table) {
+  double worst = -std::numeric_limits<double>::infinity();
+  if (table)
+    for (const double d : capsule_table_depths(hand, joints, palm, *table)) worst = std::max(worst, d);
+  return worst;
+}
+
+/// The hand's capsules at joints q placed by `palm` in the root frame, each with its depth into
+/// the object (capsule_depths) and below the table (capsule_table_depths; NaN without a table).
+template <class Hand>
+std::vector<PlacedCapsule> placed_capsules(const Hand& hand, const Eigen::VectorXd& joints, const Eigen::Isometry3d& palm, const Ellipsoid& object,
+                                           const SurfaceModel* surface, const std::optional<Eigen::Hyperplane<double, 3>>& table) {
+  const typename HandIk<Hand>::Joints q = joints;
+  const auto capsules = hand.capsules(q);
+  const std::vector<double> depths = capsule_depths(hand, joints, palm, object, surface);
+  const std::vector<double> below = table ? capsule_table_depths(hand, joints, palm, *table)
+                                          : std::vector<double>(capsules.size(), std::numeric_limits<double>::quiet_NaN());
+  std::vector<PlacedCapsule> placed;
+  for (std::size_t k = 0; k < capsules.size(); ++k)
+    placed.push_back(PlacedCapsule{capsules[k].part, palm * capsules[k].a, palm * capsules[k].b, capsules[k].radius, depths[k], below[k]});
+  return placed;
 }
 
 /// The deepest of capsule_depths: how far the hand goes into the object (-inf with no capsule checked).

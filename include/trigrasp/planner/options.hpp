@@ -228,6 +228,17 @@ struct PlanOptions {
   /// frame has z up). The hidden back is then the half turn of the view about a vertical axis,
   /// which keeps heights; empty: the point reflection through its centre (an object held in the air).
   std::optional<Eigen::Vector3d> up = Eigen::Vector3d::UnitZ();
+  /// Root frame: the table (or any support) the object stands on, normal.dot(x) + offset = 0
+  /// with a unit normal pointing up, away from the table. When set, no capsule of the hand
+  /// (pads included) may go more than RankingOptions::max_intrusion below it, at the grasp or
+  /// along the approach (such a grasp is not usable), and its normal is the vertical the
+  /// completion uses in place of `up`. Empty: nothing is known below the object.
+  std::optional<Eigen::Hyperplane<double, 3>> support_plane;
+  /// The upward direction the completion uses: the support plane's normal, else `up`.
+  std::optional<Eigen::Vector3d> vertical() const {
+    if (support_plane) return Eigen::Vector3d(support_plane->normal());
+    return up;
+  }
   double mu = 0.6;  ///< Coulomb friction coefficient
 
   // The run.
@@ -252,6 +263,8 @@ struct PlanOptions {
       detail::throw_invalid(w, "cloud_to_root", "non-rigid", "must be a finite rigid transform");
     if (!viewpoint.allFinite()) detail::throw_invalid(w, "viewpoint", "non-finite", "must be finite");
     if (up && (!up->allFinite() || std::abs(up->norm() - 1.0) > 1e-6)) detail::throw_invalid(w, "up", up->norm(), "must be a unit vector");
+    if (support_plane && (!support_plane->coeffs().allFinite() || std::abs(support_plane->normal().norm() - 1.0) > 1e-6))
+      detail::throw_invalid(w, "support_plane", support_plane->normal().norm(), "must be finite with a unit normal");
     detail::require_positive(w, "mu", mu);
     detail::require_duration(w, "time_budget", time_budget);
     if (threads > detail::kMaxThreads) detail::throw_invalid(w, "threads", threads, "must be at most 256 (0: one per core)");

@@ -220,8 +220,9 @@ class PlanRun {
 
   // The search again favouring triplets near the view's top: those not already candidates.
   std::size_t near_top() {
-    if (!options_.fallbacks.near_top_search || !options_.up || clock_.remaining() <= 0.0) return 0;
-    const Eigen::Vector3d up = *options_.up / options_.up->norm();
+    const std::optional<Eigen::Vector3d> vertical = options_.vertical();
+    if (!options_.fallbacks.near_top_search || !vertical || clock_.remaining() <= 0.0) return 0;
+    const Eigen::Vector3d up = vertical->normalized();
     return search(
         sets_->searched(), [&](std::size_t g) { return near_top_objective(objectives_[g], options_.fallbacks, up, front_.contacts); },
         [&](std::size_t g, std::size_t, const ScoredTriplet& b) {
@@ -399,7 +400,7 @@ class PlanRun {
   }
 
   // Pre-grasps in ranking order, ApproachOptions::grasps at a time, among the grasps the hand IK
-  // solved and the arm reaches (usable, or refused only by require_clear, so that both rank
+  // solved and the arm reaches above the table (usable, or refused only by require_clear, so that both rank
   // alike), until the first of them whose approach is clear: every grasp ranked before it has its
   // pre-grasp, and the ranking (approach before robustness) is redone after each batch. Returns
   // with the grasps ranked.
@@ -407,7 +408,7 @@ class PlanRun {
     rank_grasps(result_.grasps, options_.ranking);
     if (!options_.approach.enabled) return;
     const SurfaceModel* const surf = surface();  // made here, once: not inside the workers
-    const auto reached = [](const Grasp& g) { return g.hand_ik_success && g.reachable; };
+    const auto reached = [](const Grasp& g) { return g.hand_ik_success && g.reachable && g.above_table; };
     for (;;) {
       std::vector<std::size_t> batch;
       for (std::size_t i = 0; i < result_.grasps.size() && batch.size() < options_.approach.grasps; ++i) {
@@ -426,7 +427,8 @@ class PlanRun {
         ArmIkOptions a = options_.arm.ik;
         a.time_budget = std::min(a.time_budget, std::max(1e-4, clock_.remaining()));
         visit_at(manipulators_, g.manipulator, [&](const auto& man) {
-          g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf);
+          g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf,
+                                       options_.support_plane);
         });
         if (!g.pre_grasp.planned && g.pre_grasp.reason.empty()) g.pre_grasp.reason = "not planned";
       });
@@ -509,6 +511,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const PlanClock clock(started, options.time_budget);
   PlanResult result;
   result.frame = options.root_frame;
+  if (options.support_plane) result.support_plane = options.support_plane->coeffs();
   check_cloud(cloud, options.front_end, result);
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   std::optional<FrontEnd> front = run_front_end(cloud, options, pad_radius, clock, result);
@@ -519,7 +522,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const double depth_cell = make_mirrors && options.completion.check_mirrors ? 0.5 * options.front_end.voxel_leaf : 0.0;
   const CompletedView completed =
       complete_view(cloud, options.cloud_to_root, options.cloud_to_root * options.viewpoint, std::span<const Contact>(front->contacts.contacts()),
-                    make_mirrors && options.up ? *options.up : Eigen::Vector3d::Zero(), depth_cell);
+                    make_mirrors && options.vertical() ? *options.vertical() : Eigen::Vector3d::Zero(), depth_cell);
   return plan_after_front_end<Policies>(options, manipulators, hand_iks, policies, clock, std::move(result), std::move(*front), completed,
                                         make_mirrors);
 }

@@ -17,6 +17,7 @@
 #include "result.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -27,6 +28,7 @@ namespace trigrasp::detail {
 inline void rank_grasps(std::vector<Grasp>& grasps, const RankingOptions& options) {
   stable_sort_aligned(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
+    if (a.above_table != b.above_table) return a.above_table;
     if (a.clear != b.clear) return a.clear;
     if (a.approach_blocked() != b.approach_blocked()) return !a.approach_blocked();
     if (a.clear && a.robust != b.robust) return a.robust;
@@ -55,7 +57,17 @@ inline std::optional<std::pair<PlanStage, std::string>> no_grasp_reason(const st
   if (grasps.empty()) return std::pair{PlanStage::HandIk, std::string("the time budget ran out before any hand IK finished")};
   const bool any_hand = std::any_of(grasps.begin(), grasps.end(), [](const Grasp& g) { return g.hand_ik_success; });
   if (!any_hand) return std::pair{PlanStage::HandIk, "hand IK failed for every candidate: " + grasps.front().hand_ik_reason};
-  const auto intruding = std::find_if(grasps.begin(), grasps.end(), [](const Grasp& g) { return g.hand_ik_success && g.reachable && !g.clear; });
+  const auto reached = [](const Grasp& g) { return g.hand_ik_success && g.reachable; };
+  if (std::any_of(grasps.begin(), grasps.end(), reached) &&
+      std::none_of(grasps.begin(), grasps.end(), [&](const Grasp& g) { return reached(g) && g.above_table; })) {
+    double shallowest = std::numeric_limits<double>::infinity();
+    for (const Grasp& g : grasps)
+      if (reached(g)) shallowest = std::min(shallowest, g.table_depth);
+    return std::pair{PlanStage::HandIk, "every grasp the hand IK found and the arm reaches goes below the table (support_plane): the shallowest " +
+                                            std::to_string(shallowest * 1e3) + " mm (max_intrusion " + std::to_string(options.max_intrusion * 1e3) +
+                                            " mm)"};
+  }
+  const auto intruding = std::find_if(grasps.begin(), grasps.end(), [](const Grasp& g) { return g.hand_ik_success && g.reachable && g.above_table && !g.clear; });
   if (intruding != grasps.end()) {  // require_clear refused them: the shallowest ranks first
     return std::pair{PlanStage::HandIk, "no grasp stays clear of the object (require_clear): the shallowest goes " +
                                             std::to_string(intruding->intrusion * 1e3) + " mm into it (max_intrusion " +

@@ -12,6 +12,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ struct PlacedCapsule {
   /// Metres it goes into the object as the planner completed it (as Grasp::intrusion measures;
   /// <= 0: clear); NaN for a distal capsule, whose pad touches the object by design.
   double depth = 0.0;
+  /// Metres it goes below the support plane (PlanOptions::support_plane; <= 0: above it), pads
+  /// included; NaN without a support plane.
+  double table_depth = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// Where the hand waits before a grasp, and whether the straight way in is clear (root frame;
@@ -42,7 +46,12 @@ struct PreGrasp {
   bool reachable = false;       ///< the arm reaches palm_in_root (true without an arm)
   double arm_position_error = 0.0, arm_orientation_error = 0.0;
   double path_depth = 0.0;  ///< metres: the deepest any palm or phalanx capsule goes along the path (<= 0 clear)
-  bool path_clear = false;  ///< path_depth within RankingOptions::max_intrusion (or the grasp's own intrusion)
+  /// Metres the deepest capsule (pads included) goes below the support plane along the path
+  /// (<= 0 clear; -inf without a support plane).
+  double path_table_depth = -std::numeric_limits<double>::infinity();
+  /// path_depth within RankingOptions::max_intrusion (or the grasp's own intrusion), and
+  /// path_table_depth within max_intrusion.
+  bool path_clear = false;
   bool clear = false;       ///< path_clear and reachable
   std::string reason;       ///< why the approach is not clear, or not planned
   std::vector<PlacedCapsule> hand_capsules;  ///< the hand at the pre-grasp, where arm_joints put it
@@ -94,6 +103,11 @@ struct Grasp {
   /// surface (<= 0: clear).
   double intrusion = 0.0;
   bool clear = true;            ///< intrusion <= RankingOptions::max_intrusion
+  /// Metres the deepest capsule of the hand (pads included) goes below the support plane
+  /// (PlanOptions::support_plane), at the pose the arm reaches; <= 0: above it; -inf without one.
+  double table_depth = -std::numeric_limits<double>::infinity();
+  /// table_depth <= RankingOptions::max_intrusion: a grasp under the table is not usable.
+  bool above_table = true;
   bool clear_required = false;  ///< RankingOptions::require_clear: then only a clear grasp is usable
   /// Where arm_joints put the palm (the arm's forward kinematics; palm_in_root without an arm):
   /// within arm_position_error and arm_orientation_error of palm_in_root.
@@ -104,7 +118,7 @@ struct Grasp {
 
   /// A pre-grasp was planned and its approach is not clear: ranks after the clear ones.
   bool approach_blocked() const { return pre_grasp.planned && !pre_grasp.clear; }
-  bool usable() const { return hand_ik_success && reachable && (clear || !clear_required); }
+  bool usable() const { return hand_ik_success && reachable && above_table && (clear || !clear_required); }
 };
 
 enum class PlanStage : std::uint8_t { None, Sampling, Normals, Search, HandIk, ArmIk };
@@ -127,6 +141,9 @@ struct PlanTimes {
 
 struct PlanResult {
   std::string frame;            ///< the root frame's name (PlanOptions::root_frame): every pose and point is in it
+  /// PlanOptions::support_plane, as (a, b, c, d) with a x + b y + c z + d = 0 and (a, b, c) the
+  /// unit upward normal; empty when none was given.
+  std::optional<Eigen::Vector4d> support_plane;
   std::vector<Grasp> grasps;    ///< usable grasps first, in the ranking order; then the others (for diagnosis)
   PlanTimes seconds;
   PlanStage failed_stage = PlanStage::None;  ///< where it stopped when no grasp is usable

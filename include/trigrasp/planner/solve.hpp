@@ -22,6 +22,7 @@
 #include "result.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 
@@ -101,14 +102,13 @@ class TaskSolve {
         g.reached_palm_in_root = man_.arm.end_effector(typename ArmIk<Arm>::Joints(g.arm_joints)) * man_.palm_in_end_effector;
     }
     g.hand_capsules.clear();
-    if (g.hand_joints.size() != HandIk<manipulator_hand_t<M>>::N && HandIk<manipulator_hand_t<M>>::N != Eigen::Dynamic) return;
+    using HandJoints = typename HandIk<manipulator_hand_t<M>>::Joints;
+    if (g.hand_joints.size() != HandJoints::RowsAtCompileTime && HandJoints::RowsAtCompileTime != Eigen::Dynamic) return;
     if (g.hand_joints.size() == 0 || !g.hand_joints.allFinite()) return;
-    const auto capsules = man_.hand.capsules(typename HandIk<manipulator_hand_t<M>>::Joints(g.hand_joints));
-    const std::vector<double> depths = capsule_depths(man_.hand, g.hand_joints, g.reached_palm_in_root, ctx_.object, ctx_.surface);
-    for (std::size_t k = 0; k < capsules.size(); ++k) {
-      const Capsule& c = capsules[k];
-      g.hand_capsules.push_back(PlacedCapsule{c.part, g.reached_palm_in_root * c.a, g.reached_palm_in_root * c.b, c.radius, depths[k]});
-    }
+    g.hand_capsules = placed_capsules(man_.hand, g.hand_joints, g.reached_palm_in_root, ctx_.object, ctx_.surface, ctx_.options.support_plane);
+    for (const PlacedCapsule& c : g.hand_capsules)
+      if (!std::isnan(c.table_depth)) g.table_depth = std::max(g.table_depth, c.table_depth);
+    g.above_table = !(g.table_depth > ctx_.options.ranking.max_intrusion);
   }
 
   double budget() const { return std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())); }

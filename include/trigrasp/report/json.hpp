@@ -1,14 +1,17 @@
 // trigrasp: three-finger precision grasps on single-view point clouds.
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/2", every length in metres and
+// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/3", every length in metres and
 // every angle in radians, every pose and point in the root frame, named by "frame". A pose is
 // {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z], "quaternion_xyzw": [x,y,z,w]} (the two
 // orders of one unit quaternion: Eigen's and the ROS/tf2 one). Version 2 added "frame",
 // "hand_joint_names", "arm_joint_names", "pad_radius", "quaternion_xyzw", "reached_palm_pose"
-// "hand_capsules", "approach_blocked" and "pre_grasp"; every version-1 key is unchanged.
+// "hand_capsules", "approach_blocked" and "pre_grasp"; version 3 added "support_plane",
+// "table_depth" and "above_table" (a grasp and each capsule), and "path_table_depth". Every
+// earlier key is unchanged.
 // {
-//   "schema": "trigrasp-plan/2", "frame": string, "found": bool, "reason": string, "failed_stage": string,
+//   "schema": "trigrasp-plan/3", "frame": string,
+//   "support_plane": [a,b,c,d]|null (a x + b y + c z + d = 0, (a,b,c) the unit upward normal), "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
 //             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
 //             "edge_points" (contacts on an edge, searched last: FrontEndOptions::max_contact_curvature)},
@@ -35,16 +38,21 @@
 //     "intrusion": num (metres into the object as the planner completed it: its ellipsoid, or
 //                  with phalanx clearance its surface; <= 0 clear),
 //     "clear": bool (intrusion within RankingOptions::max_intrusion),
+//     "table_depth": num|null (metres the lowest capsule, pads included, goes below the support
+//                  plane; <= 0 above it; null without one), "above_table": bool (table_depth within
+//                  max_intrusion; a grasp below the table is not usable),
 //     "hand_capsules": [{"part": string, "a": [x,y,z], "b": [x,y,z], "radius": num,
 //                  "depth": num|null (into the completed object, <= 0 clear; null for a distal
-//                  capsule, whose pad touches by design)}...] (the hand's collision model at
+//                  capsule, whose pad touches by design), "table_depth": num|null (below the
+//                  support plane, pads included; null without one)}...] (the hand's collision model at
 //                  "hand_joints" and "reached_palm_pose"),
 //     "approach_blocked": bool (a pre-grasp was planned and its approach is not clear),
 //     "pre_grasp": {"planned": bool, "palm_pose": pose, "approach_direction": [x,y,z] (unit, the
 //                  way the palm moves in), "hand_joints": [num...] (the open pre-shape),
 //                  "arm_joints": [num...], "reachable": bool, "arm_position_error": num,
 //                  "arm_orientation_error": num, "path_depth": num (deepest along the straight
-//                  path, <= 0 clear), "path_clear": bool, "clear": bool, "reason": string,
+//                  path, <= 0 clear), "path_table_depth": num|null (deepest below the support
+//                  plane along it), "path_clear": bool, "clear": bool, "reason": string,
 //                  "hand_capsules": [...] (as above, at the pre-grasp)} } ]
 // }
 #pragma once
@@ -127,7 +135,17 @@ inline std::string json_pose(const Eigen::Isometry3d& pose) {
     << "], \"quaternion_xyzw\": [" << x << ',' << y << ',' << z << ',' << w << "]}";
   return o.str();
 }
-inline std::string json_capsules(const std::vector<PlacedCapsule>& capsules);
+inline std::string json_capsules(const std::vector<PlacedCapsule>& capsules) {
+  std::ostringstream o;
+  o << '[';
+  for (std::size_t i = 0; i < capsules.size(); ++i) {
+    o << (i ? ", " : "") << "{\"part\": " << json_string(capsules[i].part) << ", \"a\": " << json_vector(capsules[i].a)
+      << ", \"b\": " << json_vector(capsules[i].b) << ", \"radius\": " << json_number(capsules[i].radius)
+      << ", \"depth\": " << json_number(capsules[i].depth) << ", \"table_depth\": " << json_number(capsules[i].table_depth) << '}';
+  }
+  o << ']';
+  return o.str();
+}
 inline std::string json_pre_grasp(const PreGrasp& p) {
   const auto flag = [](bool b) { return b ? "true" : "false"; };
   std::ostringstream o;
@@ -135,19 +153,9 @@ inline std::string json_pre_grasp(const PreGrasp& p) {
     << ", \"approach_direction\": " << json_vector(p.approach_direction) << ",\n       \"hand_joints\": " << json_vector(p.hand_joints)
     << ", \"arm_joints\": " << json_vector(p.arm_joints) << ", \"reachable\": " << flag(p.reachable)
     << ", \"arm_position_error\": " << json_number(p.arm_position_error) << ", \"arm_orientation_error\": " << json_number(p.arm_orientation_error)
-    << ",\n       \"path_depth\": " << json_number(p.path_depth) << ", \"path_clear\": " << flag(p.path_clear) << ", \"clear\": " << flag(p.clear)
+    << ",\n       \"path_depth\": " << json_number(p.path_depth) << ", \"path_table_depth\": " << json_number(p.path_table_depth)
+    << ", \"path_clear\": " << flag(p.path_clear) << ", \"clear\": " << flag(p.clear)
     << ", \"reason\": " << json_string(p.reason) << ",\n       \"hand_capsules\": " << json_capsules(p.hand_capsules) << '}';
-  return o.str();
-}
-inline std::string json_capsules(const std::vector<PlacedCapsule>& capsules) {
-  std::ostringstream o;
-  o << '[';
-  for (std::size_t i = 0; i < capsules.size(); ++i) {
-    o << (i ? ", " : "") << "{\"part\": " << json_string(capsules[i].part) << ", \"a\": " << json_vector(capsules[i].a)
-      << ", \"b\": " << json_vector(capsules[i].b) << ", \"radius\": " << json_number(capsules[i].radius)
-      << ", \"depth\": " << json_number(capsules[i].depth) << '}';
-  }
-  o << ']';
   return o.str();
 }
 }  // namespace detail
@@ -157,7 +165,8 @@ inline std::string to_json(const PlanResult& r) {
   using detail::json_string;
   using detail::json_vector;
   std::ostringstream o;
-  o << "{\n  \"schema\": \"trigrasp-plan/2\",\n  \"frame\": " << json_string(r.frame) << ",\n  \"found\": " << (r.found() ? "true" : "false")
+  o << "{\n  \"schema\": \"trigrasp-plan/3\",\n  \"frame\": " << json_string(r.frame)
+    << ",\n  \"support_plane\": " << (r.support_plane ? json_vector(*r.support_plane) : std::string("null")) << ",\n  \"found\": " << (r.found() ? "true" : "false")
     << ",\n  \"reason\": " << json_string(r.reason)
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage))
     << ",\n  \"cloud\": {\"points\": " << r.cloud_points << ", \"thinning_step\": " << r.thinning_step
@@ -194,6 +203,7 @@ inline std::string to_json(const PlanResult& r) {
       << ", \"arm_position_error\": " << json_number(g.arm_position_error) << ", \"arm_orientation_error\": " << json_number(g.arm_orientation_error)
       << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason)
       << ", \"intrusion\": " << json_number(g.intrusion) << ", \"clear\": " << (g.clear ? "true" : "false")
+      << ", \"table_depth\": " << json_number(g.table_depth) << ", \"above_table\": " << (g.above_table ? "true" : "false")
       << ",\n     \"hand_capsules\": " << detail::json_capsules(g.hand_capsules) << ",\n     \"approach_blocked\": "
       << (g.approach_blocked() ? "true" : "false") << ", \"pre_grasp\": " << detail::json_pre_grasp(g.pre_grasp) << "}";
   }

@@ -19,6 +19,7 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace trigrasp::io {
@@ -32,6 +33,9 @@ struct SvgScene {
   /// Metres: a capsule deeper than this into the object (PlacedCapsule::depth) is drawn red, as
   /// the ranking counts it (RankingOptions::max_intrusion's default).
   double max_intrusion = 0.0005;
+  /// The support plane (root frame, normal up; PlanOptions::support_plane): drawn as a square
+  /// patch under the scene; a capsule deeper than max_intrusion below it is drawn red.
+  std::optional<Eigen::Hyperplane<double, 3>> table;
   double mu = 0.6;
   std::string title;
 };
@@ -44,6 +48,7 @@ inline constexpr const char* kSvgCone = "#6fbf7f";
 inline constexpr const char* kSvgPalm = "#7a5230";
 inline constexpr const char* kSvgPhalanx = "#d08a3c";
 inline constexpr const char* kSvgIntruding = "#d00";
+inline constexpr const char* kSvgTable = "#7d93aa";
 
 namespace detail {
 /// Text for XML character data: markup characters as entities, control characters and bytes
@@ -140,6 +145,24 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     auto drawable = [&](const Eigen::Vector2d& s) { return s.allFinite() && (s - Eigen::Vector2d(ox, oy)).cwiseAbs().maxCoeff() < 10.0 * panel; };
     svg << "<g><rect x='" << ox + 2 << "' y='" << oy + 2 << "' width='" << panel - 4 << "' height='" << panel - 4
         << "' fill='none' stroke='#ccc'/><text x='" << ox + 8 << "' y='" << oy + 16 << "'>" << view.name << "</text>\n";
+    if (scene.table && scene.table->coeffs().allFinite() && scene.table->normal().norm() > 0.0) {
+      // A square of the plane around the fitted points' middle, as wide as the panel shows: a
+      // line in a view along the plane, a quadrilateral in the others.
+      const Eigen::Vector3d n = scene.table->normal().normalized();
+      Eigen::Vector3d middle = Eigen::Vector3d::Zero();
+      for (const auto& p : fit) middle += p / static_cast<double>(fit.size());
+      const Eigen::Vector3d o = scene.table->projection(middle);
+      const Eigen::Vector3d u = n.unitOrthogonal(), w = n.cross(u);
+      const double h = 0.5 * span;
+      svg << "<clipPath id='panel" << v << "'><rect x='" << ox + 2 << "' y='" << oy + 2 << "' width='" << panel - 4 << "' height='" << panel - 4
+          << "'/></clipPath><polygon clip-path='url(#panel" << v << ")' points='";
+      for (const auto& [du, dw] : {std::pair{-h, -h}, std::pair{h, -h}, std::pair{h, h}, std::pair{-h, h}}) {
+        const auto c = to_screen(o + du * u + dw * w);
+        std::snprintf(buf, sizeof buf, "%.1f,%.1f ", c.x(), c.y());
+        svg << buf;
+      }
+      svg << "' fill='" << kSvgTable << "' fill-opacity='0.15' stroke='" << kSvgTable << "' stroke-width='1.5'/>\n";
+    }
     const std::size_t stride = std::max<std::size_t>(1, scene.cloud.size() / 1500);
     for (std::size_t i = 0; i < scene.cloud.size(); i += stride) {
       const auto s = to_screen(scene.cloud[i]);
@@ -158,7 +181,8 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     for (const auto& c : hand) {
       const auto a = to_screen(c.a), b = to_screen(c.b);
       if (!drawable(a) || !drawable(b) || !std::isfinite(c.radius)) continue;
-      const bool into = c.depth > scene.max_intrusion;  // false for NaN: a distal capsule is not checked
+      // False for NaN: a distal capsule is not checked against the object, nor any without a table.
+      const bool into = c.depth > scene.max_intrusion || (scene.table && c.table_depth > scene.max_intrusion);
       const char* colour = into ? kSvgIntruding : c.part == "palm" ? kSvgPalm : kSvgPhalanx;
       std::snprintf(buf, sizeof buf,
                     "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='%s' stroke-width='%.1f' stroke-linecap='round'/>",
@@ -201,8 +225,14 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
     const char* colour;
     const char* text;
   };
-  const Key keys[] = {{kSvgCloud, "cloud"}, {kSvgSampled, "sampled points"}, {kSvgContact, "contacts, normals and friction cones"},
-                      {kSvgPalm, "palm"}, {kSvgPhalanx, "phalanges"}, {kSvgIntruding, "into the object"}};
+  std::vector<Key> keys{{kSvgCloud, "cloud"}, {kSvgSampled, "sampled points"}, {kSvgContact, "contacts and friction cones"},
+                        {kSvgPalm, "palm"}, {kSvgPhalanx, "phalanges"}};
+  if (scene.table) {
+    keys.push_back({kSvgTable, "table"});
+    keys.push_back({kSvgIntruding, "into object or table"});
+  } else {
+    keys.push_back({kSvgIntruding, "into the object"});
+  }
   int x = 8;
   const int y = 2 * panel + 30 + legend / 2;
   svg << "<g font-size='11'>";
