@@ -1,6 +1,10 @@
 # The main example, installed as trigrasp-plan.
 add_executable(trigrasp-plan trigrasp_plan.cpp)
 target_link_libraries(trigrasp-plan PRIVATE trigrasp::io trigrasp::ik trigrasp::quality trigrasp_icub_planner_once trigrasp_project_options)
+if(TARGET trigrasp::urdf)
+  target_link_libraries(trigrasp-plan PRIVATE trigrasp::urdf)
+  target_compile_definitions(trigrasp-plan PRIVATE TRIGRASP_PLAN_HAS_URDF=1)
+endif()
 install(TARGETS trigrasp-plan RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # The Python module (examples/python), on request: it needs pybind11 and numpy.

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Geometry>
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -24,14 +25,40 @@ struct UsageError : std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// --hand-urdf and the options that go with it: any hand from its URDF (trigrasp::UrdfHand).
+struct UrdfHandCommand {
+  std::string file, palm_link;
+  std::array<std::string, 3> tip_links;
+  struct Limit {
+    std::string joint;  ///< a name or a '*' pattern
+    double lower = 0.0, upper = 0.0;
+  };
+  std::vector<Limit> limits;  ///< --joint-limit
+  struct Coupling {
+    std::string joint, driver;  ///< driver empty: the joint is held at `offset`
+    double ratio = 1.0, offset = 0.0;
+  };
+  std::vector<Coupling> couplings;         ///< --coupling
+  std::optional<double> fingertip_radius;  ///< --fingertip-radius, metres
+};
+
+/// --arm-urdf: the arm that carries a --hand-urdf hand (trigrasp::UrdfArm).
+struct UrdfArmCommand {
+  std::string file, base_link, tip_link;
+  Eigen::Isometry3d palm_in_tip = Eigen::Isometry3d::Identity();  ///< --palm-in-tip
+};
+
 struct PlanCommand {
   std::string input;      ///< cloud file; empty: the embedded default object
   std::string json_path;  ///< "-": standard output
   std::string svg_path;
-  std::string hand = "icub";  ///< icub, icub-v2.5 or barrett
+  std::string hand = "icub";  ///< icub, icub-v2.5 or barrett; ignored with hand_urdf
+  std::optional<UrdfHandCommand> hand_urdf;
+  std::optional<UrdfArmCommand> arm_urdf;
   PlanOptions options;
   std::optional<Eigen::Vector3d> viewpoint;  ///< cloud frame, metres
   std::optional<Eigen::AlignedBox3d> crop;   ///< cloud frame, metres
+  bool fit_table = false;  ///< fit options.support_plane to the cloud (before the crop) and drop its points
   bool help = false;
 };
 
@@ -87,6 +114,10 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
   auto whole = [&](std::string_view option, std::uint64_t lo, std::uint64_t hi) {
     return detail::parse_whole(value(option), option, lo, hi);
   };
+  std::vector<UrdfHandCommand::Limit> joint_limits;
+  std::vector<UrdfHandCommand::Coupling> couplings;
+  std::optional<double> fingertip_radius;
+  std::optional<Eigen::Isometry3d> palm_in_tip;
   for (; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
@@ -96,6 +127,60 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
       c.hand = value(a);
       if (c.hand != "icub" && c.hand != "icub-v2.5" && c.hand != "barrett")
         throw UsageError("--hand is icub, icub-v2.5 or barrett, not '" + c.hand + "'");
+    } else if (a == "--hand-urdf") {
+      UrdfHandCommand h;
+      h.file = value(a);
+      h.palm_link = value(a);
+      const std::string tips = value(a);
+      std::size_t from = 0;
+      for (std::size_t k = 0; k < 3; ++k) {
+        const std::size_t comma = k < 2 ? tips.find(',', from) : tips.size();
+        if (comma == std::string::npos || comma == from || (k == 2 && tips.find(',', from) != std::string::npos))
+          throw UsageError("--hand-urdf FILE PALM TIP,TIP,TIP: three fingertip links, comma-separated, not '" + tips + "'");
+        h.tip_links[k] = tips.substr(from, comma - from);
+        from = comma + 1;
+      }
+      if (h.file.empty() || h.palm_link.empty()) throw UsageError("--hand-urdf FILE PALM TIP,TIP,TIP: an empty file or palm link");
+      if (c.hand_urdf) throw UsageError("--hand-urdf given twice");
+      c.hand_urdf = std::move(h);
+    } else if (a == "--joint-limit") {
+      UrdfHandCommand::Limit l;
+      l.joint = value(a);
+      l.lower = real(a, -kBig, kBig);
+      l.upper = real(a, -kBig, kBig);
+      if (l.joint.empty() || l.lower > l.upper) throw UsageError("--joint-limit JOINT LOWER UPPER: a joint name and lower <= upper");
+      joint_limits.push_back(l);
+    } else if (a == "--coupling") {
+      UrdfHandCommand::Coupling k;
+      k.joint = value(a);
+      const std::string driver = value(a);
+      k.driver = driver == "-" ? std::string() : driver;
+      k.ratio = real(a, -kBig, kBig);
+      k.offset = real(a, -kBig, kBig);
+      if (k.joint.empty() || driver.empty())
+        throw UsageError("--coupling JOINT DRIVER RATIO OFFSET: joint and driver names ('-': the joint held at OFFSET)");
+      couplings.push_back(k);
+    } else if (a == "--fingertip-radius") {
+      fingertip_radius = real(a, 0.0, 0.1, true);
+    } else if (a == "--arm-urdf") {
+      UrdfArmCommand arm;
+      arm.file = value(a);
+      arm.base_link = value(a);
+      arm.tip_link = value(a);
+      if (arm.file.empty() || arm.base_link.empty() || arm.tip_link.empty()) throw UsageError("--arm-urdf FILE BASE TIP: three non-empty values");
+      if (c.arm_urdf) throw UsageError("--arm-urdf given twice");
+      if (palm_in_tip) arm.palm_in_tip = *palm_in_tip;
+      c.arm_urdf = std::move(arm);
+    } else if (a == "--palm-in-tip") {
+      double v[7];
+      for (double& x : v) x = real(a, -kBig, kBig);
+      const Eigen::Quaterniond q(v[3], v[4], v[5], v[6]);
+      if (!(q.norm() > 1e-9)) throw UsageError("--palm-in-tip x y z qw qx qy qz: the quaternion is zero");
+      Eigen::Isometry3d t = Eigen::Isometry3d::Identity();
+      t.translation() << v[0], v[1], v[2];
+      t.linear() = q.normalized().toRotationMatrix();
+      palm_in_tip = t;
+      if (c.arm_urdf) c.arm_urdf->palm_in_tip = t;
     } else if (a == "--mu") {
       o.mu = real(a, 0.0, 10.0, true);
     } else if (a == "--normal-error") {
@@ -133,6 +218,14 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
         throw UsageError("--up takes a unit vector or 0 0 0 (its length is " + std::to_string(n) + ")");
       if (n > 0.0) o.up = Eigen::Vector3d(up / n);
       else o.up.reset();  // held in the air: the point reflection
+    } else if (a == "--table") {
+      double v[4];
+      for (double& x : v) x = real(a, -kBig, kBig);
+      const Eigen::Vector3d n(v[0], v[1], v[2]);
+      if (!(n.norm() > 1e-9)) throw UsageError("--table a b c d (a x + b y + c z + d = 0, root frame): the normal (a, b, c) is zero");
+      o.support_plane = Eigen::Hyperplane<double, 3>(n / n.norm(), v[3] / n.norm());
+    } else if (a == "--fit-table") {
+      c.fit_table = true;
     } else if (a == "--reserve") {
       o.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(whole(a, 0, 100));
     } else if (a == "--seed") {
@@ -192,6 +285,15 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
       throw UsageError("one cloud file at most");
     }
   }
+  if (c.hand_urdf) {
+    c.hand_urdf->limits = std::move(joint_limits);
+    c.hand_urdf->couplings = std::move(couplings);
+    c.hand_urdf->fingertip_radius = fingertip_radius;
+  } else if (!joint_limits.empty() || !couplings.empty() || fingertip_radius || c.arm_urdf || palm_in_tip) {
+    throw UsageError("--joint-limit, --coupling, --fingertip-radius, --arm-urdf and --palm-in-tip go with --hand-urdf");
+  }
+  if (palm_in_tip && !c.arm_urdf) throw UsageError("--palm-in-tip goes with --arm-urdf");
+  if (c.fit_table && o.support_plane) throw UsageError("--table and --fit-table: give the table or have it fitted, not both");
   try {
     o.validate();
   } catch (const std::invalid_argument& e) {

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <trigrasp/geometry/support_plane.hpp>
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/report/json.hpp>
 #include <trigrasp/io/output_file.hpp>
@@ -14,6 +15,12 @@
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/quality.hpp>
 #include <trigrasp/sensor/single_view.hpp>
+#if TRIGRASP_PLAN_HAS_URDF
+#include <trigrasp/arm/urdf_arm.hpp>
+#include <trigrasp/hand/urdf_hand.hpp>
+
+#include <filesystem>
+#endif
 #include <vector>
 
 #include "plan_cli.hpp"
@@ -33,6 +40,18 @@ void print_help() {
       "unless --cloud-to-root says where the cloud's frame is.\n\n"
       "  --hand H            icub (iKin's hands and v1 arms, both sides; default), icub-v2.5 (the\n"
       "                      iCub 2.5 URDF's hands and arms) or barrett (no arm model)\n"
+      "  --hand-urdf FILE PALM TIP,TIP,TIP   any hand from its URDF: the palm link (the IK's palm\n"
+      "                      frame) and the three fingertip links (pads at their origins, pushing\n"
+      "                      along their z); the URDF's <mimic> couplings are read; a free-floating\n"
+      "                      palm unless --arm-urdf; overrides --hand. With it:\n"
+      "    --joint-limit JOINT LO HI   limits of a joint (radians or metres; '*' in JOINT matches\n"
+      "                      any characters; repeatable, the last match wins)\n"
+      "    --coupling JOINT DRIVER RATIO OFFSET   JOINT = OFFSET + RATIO x DRIVER ('-' for DRIVER:\n"
+      "                      JOINT held at OFFSET); repeatable, overrides the URDF's <mimic>\n"
+      "    --fingertip-radius R   metres (default 0.0065)\n"
+      "    --arm-urdf FILE BASE TIP   the arm carrying the hand: its chain from link BASE (the root\n"
+      "                      frame) to link TIP\n"
+      "    --palm-in-tip x y z qw qx qy qz   the palm link's pose in TIP (default identity)\n"
       "  --mu M              friction coefficient (default 0.6)\n"
       "  --normal-error E    radians the estimated normals may be off (default 0.08): triplets force\n"
       "                      closure only with wider cones than atan(mu) - E rank after the others\n"
@@ -76,6 +95,12 @@ void print_help() {
       "  --up x y z          upward normal of the support the object stands on, root frame, unit\n"
       "                      (default 0 0 1); the view is completed by a half turn about the vertical\n"
       "                      through the object; 0 0 0: by point reflection through its centre\n"
+      "  --table a b c d     the table the object stands on, a x + b y + c z + d = 0 in the root frame,\n"
+      "                      (a, b, c) pointing up: no part of the hand may go below it, at the grasp\n"
+      "                      or on the approach, and it is the vertical of the completion (overrides --up);\n"
+      "                      the embedded default object stands on z = -0.10 m\n"
+      "  --fit-table         find the table in the cloud (the largest plane, RANSAC, before --crop, its\n"
+      "                      normal toward the viewpoint) and drop the points on and below it\n"
       "  --threads T         worker threads, 0 = all cores (default 0)\n"
       "  --crop x0 x1 y0 y1 z0 z1   keep only points inside this box, metres, cloud frame\n"
       "  --cloud-to-root x y z qw qx qy qz   pose of the cloud's frame in the root frame (default identity)\n"
@@ -85,7 +110,7 @@ void print_help() {
       "  --no-approach       no pre-grasp and no approach check\n"
       "  --viewpoint x y z   sensor position in the cloud frame, orients the normals\n"
       "                      (default: the PCD's VIEWPOINT, else the cloud frame's origin)\n"
-      "  --json FILE         write the result as JSON (schema trigrasp-plan/2); '-': to standard\n"
+      "  --json FILE         write the result as JSON (schema trigrasp-plan/3); '-': to standard\n"
       "                      output, the text report then going to standard error\n"
       "  --svg FILE          write a picture: three orthographic views and one oblique view\n"
       "  --help              this text\n"
@@ -129,6 +154,8 @@ int main(int argc, char** argv) {
       const auto view = sensor::default_object_view(1);
       for (const auto& p : view.points) cloud.push_back(p.cast<float>());
       options.viewpoint = sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+      if (!options.support_plane && !command.fit_table)
+        options.support_plane = Eigen::Hyperplane<double, 3>(Eigen::Vector3d::UnitZ(), 0.10);  // the table at z = -0.10 m
       title = "embedded default object: soup can 0.32 m in front of the iCub";
       std::fprintf(report,
                    "No cloud file given: planning on the embedded default object (a soup can, radius 34 mm,\n"
@@ -147,6 +174,27 @@ int main(int argc, char** argv) {
     return 1;
   }
   if (viewpoint) options.viewpoint = *viewpoint;
+  if (command.fit_table) {
+    // In the root frame, where the table is given; the points on it (and below) are dropped
+    // before the crop, so that the object's bottom rim is no contact either.
+    std::vector<Eigen::Vector3d> in_root;
+    for (const auto& p : cloud) in_root.push_back(options.cloud_to_root * p.cast<double>());
+    const SupportPlaneFitOptions fit_options;
+    const auto fit = fit_support_plane(in_root, options.cloud_to_root * options.viewpoint, fit_options);
+    if (!fit) {
+      std::fprintf(stderr, "trigrasp-plan: --fit-table: no plane holds %.0f%% of the cloud's points within %.1f mm\n",
+                   fit_options.min_fraction * 100.0, fit_options.band * 1e3);
+      return 1;
+    }
+    options.support_plane = fit->plane;
+    std::vector<Eigen::Vector3f> kept;
+    for (std::size_t i = 0; i < cloud.size(); ++i)
+      if (fit->plane.signedDistance(in_root[i]) > 1.5 * fit_options.band) kept.push_back(cloud[i]);
+    const Eigen::Vector3d n = fit->plane.normal();
+    std::fprintf(report, "Table fitted: %.4f x + %.4f y + %.4f z + %.4f = 0 (root frame), %zu points on it; kept %zu of %zu points above it.\n",
+                 n.x(), n.y(), n.z(), fit->plane.offset(), fit->inliers, kept.size(), cloud.size());
+    cloud = std::move(kept);
+  }
   if (crop) {
     std::vector<Eigen::Vector3f> kept;
     for (const auto& p : cloud)
@@ -159,7 +207,29 @@ int main(int argc, char** argv) {
   options.ranking.quality = [](const Triplet& t, double mu) { return grasp_wrench_space(t, mu).epsilon; };
   PlanResult result;
   try {
-    if (hand == "icub") {
+    if (command.hand_urdf) {
+#if TRIGRASP_PLAN_HAS_URDF
+      const cli::UrdfHandCommand& h = *command.hand_urdf;
+      UrdfHandOptions ho;
+      ho.name = std::filesystem::path(h.file).stem().string();
+      ho.palm_link = h.palm_link;
+      ho.tip_links = h.tip_links;
+      for (const auto& l : h.limits) ho.limits.push_back({l.joint, l.lower, l.upper});
+      for (const auto& k : h.couplings) ho.couplings.push_back({k.joint, k.driver, k.ratio, k.offset});
+      if (h.fingertip_radius) ho.fingertip_radius = *h.fingertip_radius;
+      const UrdfHand urdf_hand = UrdfHand::from_file(h.file, ho);
+      if (command.arm_urdf) {
+        const cli::UrdfArmCommand& a = *command.arm_urdf;
+        const UrdfArm urdf_arm = UrdfArm::from_file(a.file, a.base_link, a.tip_link);
+        result = plan_with(cloud, options, std::make_tuple(Manipulator<UrdfHand, UrdfArm>{ho.name, urdf_hand, urdf_arm, a.palm_in_tip}));
+      } else {
+        result = plan_with(cloud, options, std::make_tuple(Manipulator<UrdfHand, NoArm>{ho.name, urdf_hand, {}, Eigen::Isometry3d::Identity()}));
+      }
+#else
+      std::fprintf(stderr, "trigrasp-plan: --hand-urdf: this trigrasp-plan was built without urdfdom (Debian: liburdfdom-dev)\n");
+      return 2;
+#endif
+    } else if (hand == "icub") {
       result = plan(cloud, options);
     } else if (hand == "icub-v2.5") {
       result = plan_with(cloud, options, icub_manipulators<IcubArmVersion::V2_5>());
@@ -204,6 +274,8 @@ int main(int argc, char** argv) {
                  g.arm_position_error * 1e3, g.arm_orientation_error);
     if (g.clear) std::fprintf(report, "  clear of the completed object (within %.1f mm).\n", options.ranking.max_intrusion * 1e3);
     else std::fprintf(report, "  NOT clear: the hand goes %.1f mm into the completed object.\n", g.intrusion * 1e3);
+    if (options.support_plane) std::fprintf(report, "  above the table: its lowest part %.1f mm over it.\n", -g.table_depth * 1e3);
+    else std::fprintf(report, "  no table given (--table, --fit-table): the hand's height above it is not checked.\n");
     const PreGrasp& pre = g.pre_grasp;
     if (pre.planned)
       std::fprintf(report, "  pre-grasp %.0f mm back along (%.3f, %.3f, %.3f): approach %s%s%s\n", options.approach.distance * 1e3,
@@ -232,6 +304,7 @@ int main(int argc, char** argv) {
       const auto sample = voxel_sample(cloud, options.front_end.voxel_leaf);
       for (const auto i : sample.indices) scene.sampled.push_back(options.cloud_to_root * cloud[i].cast<double>());
       scene.max_intrusion = options.ranking.max_intrusion;
+      scene.table = options.support_plane;
       if (result.found()) scene.grasp = result.best();  // drawn with its hand_capsules
       io::write_file_atomically(svg_path, io::to_svg(scene));
       std::fprintf(report, "Wrote %s\n", svg_path.c_str());

@@ -112,6 +112,12 @@ if(TARGET trigrasp-plan)
   add_test(NAME cli.bad_input
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
       -DSANITIZE=${TRIGRASP_SANITIZE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_bad_input.cmake)
+  # A hand and an arm from their URDFs, and the table fitted to a scene cloud (the shared data).
+  if(TARGET trigrasp::urdf AND EXISTS "${TRIGRASP_DATA_DIR}/urdf")
+    add_test(NAME cli.urdf_hand_and_table
+      COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR} -DDATA=${TRIGRASP_DATA_DIR}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_urdf_hand.cmake)
+  endif()
 endif()
 
 # The Python module (examples/python), when built: planned from Python and compared with the

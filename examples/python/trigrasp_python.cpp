@@ -5,7 +5,7 @@
 //   result = trigrasp.plan(points, viewpoint=viewpoint, seed=1, front_end={"voxel_leaf": 0.01})
 //   if result["found"]: print(result["grasps"][0]["palm_pose"])
 //
-// plan() returns the JSON report (schema trigrasp-plan/2, include/trigrasp/report/json.hpp) as a
+// plan() returns the JSON report (schema trigrasp-plan/3, include/trigrasp/report/json.hpp) as a
 // dict: the same keys, the same values. Options go by PlanOptions' names: the scene and run ones
 // (mu, seed, time_budget, threads, root_frame, up, cloud_to_root as a 4 x 4 matrix) as keywords,
 // each stage's as a dict under its group's name (front_end, completion, search, hand_ik, arm,
@@ -152,12 +152,12 @@ py::object plan(const py::array& points, const py::object& viewpoint, const py::
   trigrasp::PlanOptions o = options_from(kwargs);
   if (!viewpoint.is_none()) o.viewpoint = vector3(viewpoint, "viewpoint");
   if (!support_plane.is_none()) {
-    // (a, b, c, d) with a x + b y + c z + d = 0, root frame, (a, b, c) pointing up: its normal is `up`.
+    // (a, b, c, d) with a x + b y + c z + d = 0, root frame, (a, b, c) pointing up: PlanOptions::support_plane.
     const auto p = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(support_plane);
     if (!p || p.size() != 4) throw py::value_error("support_plane must be 4 numbers (a, b, c, d)");
     const Eigen::Vector3d n(p.at(0), p.at(1), p.at(2));
     if (!(n.norm() > 1e-9) || !n.allFinite()) throw py::value_error("support_plane's normal (a, b, c) must be finite and non-zero");
-    o.up = n.normalized();
+    o.support_plane = Eigen::Hyperplane<double, 3>(n / n.norm(), p.at(3) / n.norm());
   }
   trigrasp::PlanResult result;
   {
@@ -185,8 +185,8 @@ PYBIND11_MODULE(trigrasp, m) {
   m.attr("__version__") = trigrasp::kVersion;
   m.def("plan", &plan, py::arg("points"), py::kw_only(), py::arg("viewpoint") = py::none(), py::arg("support_plane") = py::none(),
         "Plans grasps on an (N, 3) float32 or float64 array (metres, the cloud frame), read in place. viewpoint: the sensor "
-        "position (cloud frame). support_plane: (a, b, c, d), root frame, its normal up. Options by PlanOptions' names. Returns "
-        "the JSON report (schema trigrasp-plan/2) as a dict.");
+        "position (cloud frame). support_plane: (a, b, c, d), root frame, its normal up: the table no part of the hand may go below. Options by PlanOptions' names. Returns "
+        "the JSON report (schema trigrasp-plan/3) as a dict.");
   m.def("read_cloud", &read_cloud, py::arg("path"),
         "Reads a PCD, PLY or XYZ file: (points as an (N, 3) float32 array of its finite points, viewpoint or None).");
 }

@@ -45,7 +45,7 @@ class PlanLikeTheCommandLine(unittest.TestCase):
     def test_the_same_report_as_the_command_line(self):
         result = trigrasp.plan(self.points, viewpoint=self.viewpoint, seed=3)
         cli = cli_json(VIEW, "--seed", "3")
-        self.assertEqual(result["schema"], "trigrasp-plan/2")
+        self.assertEqual(result["schema"], "trigrasp-plan/3")
         self.assertEqual(set(result.keys()), set(cli.keys()))
         self.assertGreater(len(result["grasps"]), 0)
         self.assertEqual(set(result["grasps"][0].keys()), set(cli["grasps"][0].keys()))
@@ -75,6 +75,18 @@ class PlanLikeTheCommandLine(unittest.TestCase):
         self.assertEqual(result["frame"], "base")
         self.assertTrue(all(not g["pre_grasp"]["planned"] for g in result["grasps"]))
         cli = cli_json(VIEW, "--frame", "base", "--no-approach", "--leaf", "0.012", "--triplets", "2")
+        self.assertEqual(without_times(result), without_times(cli))
+
+
+    def test_the_table_like_the_command_line(self):
+        # The views' table, z = -0.10 m, given with an unnormalised normal: the same plane.
+        result = trigrasp.plan(self.points, viewpoint=self.viewpoint, support_plane=(0, 0, 2, 0.2))
+        self.assertEqual(result["support_plane"], [0, 0, 1, 0.1])
+        for g in result["grasps"]:
+            if g["usable"]:
+                self.assertTrue(g["above_table"])
+                self.assertLessEqual(g["table_depth"], 0.0005)
+        cli = cli_json(VIEW, "--table", "0", "0", "1", "0.1")
         self.assertEqual(without_times(result), without_times(cli))
 
 
