@@ -200,18 +200,23 @@ TEST_CASE("support plane: a table across the approach blocks it, with the reason
   CHECK(detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, far_away, nullptr, behind).path_clear);
 }
 
-TEST_CASE("support plane: no usable grasp puts any part of the hand below the table, and without it some would") {
+TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm below the table, and without it some would") {
   // The sphere cut by a table 2 cm below its centre (the rendered view does not know it).
   const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(kCentre.z() - 0.02));
   const sensor::View& view = sphere_view();
   PlanOptions o = sphere_options();
   o.search.triplets_per_shape = 4;
   // The capsules' lowest point above the table, from the hand's own kinematics at the reached palm.
+  // The forearm's (the arm's own capsules at its joints) counts too.
   auto height = [&](const Grasp& g) {
-    const BasicIcubHand<> hand(g.manipulator == 0 ? Side::Right : Side::Left);
+    const Side side = g.manipulator == 0 ? Side::Right : Side::Left;
+    const BasicIcubHand<> hand(side);
     double h = std::numeric_limits<double>::infinity();
     for (const Capsule& c : hand.capsules(BasicIcubHand<>::Joints(g.hand_joints)))
       h = std::min({h, table.signedDistance(g.reached_palm_in_root * c.a) - c.radius, table.signedDistance(g.reached_palm_in_root * c.b) - c.radius});
+    if (g.arm_joints.size() == 10)
+      for (const Capsule& c : BasicIcubArm<>(side).capsules(BasicIcubArm<>::Joints(g.arm_joints)))
+        h = std::min({h, table.signedDistance(c.a) - c.radius, table.signedDistance(c.b) - c.radius});
     return h;
   };
   const PlanResult free = plan(view.points, o);

@@ -303,3 +303,42 @@ TEST_CASE("hand and arm IK together with phalanx clearance: the capsules kept ou
   CHECK(solved_with >= 10);
   CHECK(intruding_with <= intruding_without / 4);
 }
+
+TEST_CASE("the iCub forearm: capsule Jacobians match central differences, and the arm IK keeps it above a table") {
+  const IcubRightArm arm;
+  Rng rng(11);
+  for (int trial = 0; trial < 10; ++trial) {
+    IcubRightArm::Joints q;
+    for (int k = 0; k < 10; ++k) q[k] = rng.uniform(arm.lower_limits()[k], arm.upper_limits()[k]);
+    const auto jac = arm.capsule_jacobians(q);
+    REQUIRE(jac.size() == arm.capsules(q).size());
+    for (int k = 0; k < 10; ++k) {
+      IcubRightArm::Joints qp = q, qm = q;
+      qp[k] += 1e-6;
+      qm[k] -= 1e-6;
+      const Capsule p = arm.capsules(qp)[0], m = arm.capsules(qm)[0];
+      CHECK(((p.a - m.a) / 2e-6 - jac[0].first.col(k)).norm() < 1e-7);
+      CHECK(((p.b - m.b) / 2e-6 - jac[0].second.col(k)).norm() < 1e-7);
+    }
+  }
+  // A pose reached with the forearm low: given a table just under the hand, the IK finds joints
+  // that reach it with the forearm a radius above (checked on the arm's own capsules).
+  const ArmIk<IcubRightArm> ik(arm);
+  const IcubRightArm::Joints low = (IcubRightArm::Joints() << 0, 0, 0, -0.3, 0.3, 0.0, 1.3, 0, 0, 0).finished();
+  const Eigen::Isometry3d pose = arm.end_effector(low);
+  const Capsule forearm = arm.capsules(low)[0];
+  const double hand_z = pose.translation().z();
+  const double forearm_low = std::min(forearm.a.z(), forearm.b.z()) - forearm.radius;
+  MESSAGE("palm at z " << hand_z << ", forearm down to " << forearm_low);
+  const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(std::min(hand_z, forearm_low + 0.02) - 0.01));
+  const auto free = ik.solve(pose);
+  REQUIRE(free.reachable);
+  const auto above = ik.solve(pose, std::nullopt, table);
+  CHECK(above.below_support <= 5e-4);
+  for (const Capsule& c : arm.capsules(above.joints)) {
+    CHECK(table.signedDistance(c.a) - c.radius >= -5e-4);
+    CHECK(table.signedDistance(c.b) - c.radius >= -5e-4);
+  }
+  if (above.reachable) CHECK((arm.end_effector(above.joints).translation() - pose.translation()).norm() <= 0.002 + 1e-9);
+  else CHECK(above.reason.find("below the table") != std::string::npos);
+}

@@ -44,7 +44,103 @@ double box_sdf(const Eigen::Vector3d& p, const Eigen::Vector3d& h) {
   return d.cwiseMax(0.0).norm() + std::min(d.maxCoeff(), 0.0);
 }
 
+// Three 1 cm cubes, one under each pad of `hand` at joints q and palm pose `palm`: each cube's
+// face a fingertip radius and 3 mm from its pad centre, square to the pad's push. The judge then
+// finds every pad on the surface (within its 5 mm) and no capsule in the cubes.
+template <class Hand>
+Mesh cubes_under_pads(const Hand& hand, const typename Hand::Joints& q, const Eigen::Isometry3d& palm) {
+  Mesh m;
+  const auto tips = hand.fingertips(q);
+  for (const auto& t : tips) {
+    const Eigen::Vector3d push = (palm.linear() * t.push).normalized();
+    const Eigen::Vector3d centre = palm * t.position + (hand.fingertip_radius() + 0.008) * push;  // 3 mm gap
+    const Eigen::Matrix3d r = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), push).toRotationMatrix();
+    const Mesh cube = box_mesh(Eigen::Vector3d::Constant(0.005));
+    const int base = static_cast<int>(m.vertices.size());
+    for (const auto& v : cube.vertices) m.vertices.push_back(centre + r * v);
+    for (const auto& tri : cube.triangles) m.triangles.push_back(tri + Eigen::Vector3i::Constant(base));
+  }
+  return m;
+}
+
+// The lowest point of `capsules` along `up` (their radius included).
+double lowest_along(const std::vector<Capsule>& capsules, const Eigen::Vector3d& up, const Eigen::Isometry3d& place = Eigen::Isometry3d::Identity()) {
+  double low = std::numeric_limits<double>::infinity();
+  for (const Capsule& c : capsules) low = std::min({low, up.dot(place * c.a) - c.radius, up.dot(place * c.b) - c.radius});
+  return low;
+}
+
 }  // namespace
+
+TEST_CASE("the judge fails a hand below the table with the reason, and passes it lifted 1 cm") {
+  const IcubRightHand hand;
+  // Nearly open: the cubes under the pads then touch no other phalanx.
+  const IcubRightHand::Joints q = hand.lower_limits() + 0.1 * (hand.upper_limits() - hand.lower_limits());
+  Grasp g;
+  g.hand_joints = q;
+  g.palm_in_root = Eigen::Isometry3d(Eigen::Translation3d(-0.3, 0.1, 0.0));
+  const Mesh m = cubes_under_pads(hand, q, g.palm_in_root);
+  const eval::MeshDistance mesh(m.vertices, m.triangles, Eigen::Isometry3d::Identity());
+  const Manipulator<IcubRightHand, NoArm> manipulator{"right", hand, NoArm{}, Eigen::Isometry3d::Identity()};
+  const double lowest = lowest_along(hand.capsules(q), Eigen::Vector3d::UnitZ(), g.palm_in_root);
+  eval::JudgeOptions o;
+  const eval::Judgement free = eval::judge(g, manipulator, mesh, o);
+  REQUIRE(free.pads_on_surface);
+  REQUIRE(free.no_penetration);
+  CHECK(free.above_table);  // no table given
+  // The table 5 mm above the hand's lowest point: that capsule goes 5 mm below it.
+  o.table = Eigen::Hyperplane<double, 3>(Eigen::Vector3d::UnitZ(), -(lowest + 0.005));
+  const eval::Judgement under = eval::judge(g, manipulator, mesh, o);
+  CHECK_FALSE(under.above_table);
+  CHECK_FALSE(under.success());
+  CHECK(under.table_depth == doctest::Approx(0.005).epsilon(1e-9));
+  CHECK(under.failure_kind().rfind("below the table (", 0) == 0);
+  CHECK(under.failure() == "below the table (" + under.lowest_part + ", 5 mm)");
+  // The same grasp (and its cubes) lifted 1 cm: 5 mm above the table, the verdict without one.
+  Grasp lifted = g;
+  lifted.palm_in_root = Eigen::Translation3d(0.0, 0.0, 0.01) * g.palm_in_root;
+  const Mesh m2 = cubes_under_pads(hand, q, lifted.palm_in_root);
+  const eval::MeshDistance mesh2(m2.vertices, m2.triangles, Eigen::Isometry3d::Identity());
+  const eval::Judgement up = eval::judge(lifted, manipulator, mesh2, o);
+  CHECK(up.above_table);
+  CHECK(up.table_depth == doctest::Approx(-0.005).epsilon(1e-9));
+  CHECK(up.success() == free.success());
+  CHECK(up.failure().find("below the table") == std::string::npos);
+}
+
+TEST_CASE("the judge fails an iCub forearm below the table, and passes it lifted 1 cm") {
+  const IcubRightHand hand;
+  const IcubRightArm arm;
+  const IcubRightHand::Joints q = hand.lower_limits() + 0.1 * (hand.upper_limits() - hand.lower_limits());
+  const Manipulator<IcubRightHand, IcubRightArm> manipulator{"right", hand, arm, Eigen::Isometry3d::Identity()};
+  Grasp g;
+  g.hand_joints = q;
+  g.arm_joints = arm.rest();
+  g.palm_in_root = arm.end_effector(arm.rest());
+  const Mesh m = cubes_under_pads(hand, q, g.palm_in_root);
+  const eval::MeshDistance mesh(m.vertices, m.triangles, Eigen::Isometry3d::Identity());
+  const std::vector<Capsule> forearm = arm.capsules(arm.rest());
+  REQUIRE(forearm.size() == 1);
+  CHECK(std::string(forearm[0].part) == "forearm");
+  CHECK((forearm[0].b - forearm[0].a).norm() == doctest::Approx(0.1373).epsilon(1e-3));  // iKin v1's forearm
+  // A plane the hand is far above and the forearm 5 mm below: its normal from the elbow toward the palm.
+  const Eigen::Vector3d up = (g.palm_in_root.translation() - forearm[0].a).normalized();
+  const double low = lowest_along(forearm, up);
+  REQUIRE(lowest_along(hand.capsules(q), up, g.palm_in_root) > low + 0.03);
+  eval::JudgeOptions o;
+  const eval::Judgement free = eval::judge(g, manipulator, mesh, o);
+  REQUIRE(free.pads_on_surface);
+  REQUIRE(free.no_penetration);
+  o.table = Eigen::Hyperplane<double, 3>(up, -(low + 0.005));
+  const eval::Judgement under = eval::judge(g, manipulator, mesh, o);
+  CHECK_FALSE(under.above_table);
+  CHECK(under.lowest_part == "forearm");
+  CHECK(under.failure() == "below the table (forearm, 5 mm)");
+  o.table = Eigen::Hyperplane<double, 3>(up, -(low - 0.005));  // the arm 1 cm higher up the normal
+  const eval::Judgement lifted = eval::judge(g, manipulator, mesh, o);
+  CHECK(lifted.above_table);
+  CHECK(lifted.success() == free.success());
+}
 
 TEST_CASE("a box mesh renders the points and normals of the analytic box, whichever way it winds") {
   const Eigen::Vector3d h(0.03, 0.02, 0.04);

@@ -104,6 +104,18 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
       CHECK(jc["table_depth"].number == doctest::Approx(capsules[c].radius - height).epsilon(1e-6));
       worst_below = std::max(worst_below, capsules[c].radius - height);
     }
+    // The forearm: the arm's own capsules at the returned joints, with their depth below the table.
+    const auto forearm = arm.capsules(BasicIcubArm<>::Joints(g.arm_joints));
+    REQUIRE(jg["arm_capsules"].size() == forearm.size());
+    for (std::size_t c = 0; c < forearm.size(); ++c) {
+      const Json& jc = jg["arm_capsules"][c];
+      CHECK(jc["part"].string == forearm[c].part);
+      CHECK((vec3(jc["a"]) - forearm[c].a).norm() < 1e-8);
+      CHECK((vec3(jc["b"]) - forearm[c].b).norm() < 1e-8);
+      const double height = std::min(table_normal.dot(forearm[c].a - kSphereCentre), table_normal.dot(forearm[c].b - kSphereCentre)) + 0.035;
+      CHECK(jc["table_depth"].number == doctest::Approx(forearm[c].radius - height).epsilon(1e-6));
+      worst_below = std::max(worst_below, forearm[c].radius - height);
+    }
     CHECK(jg["table_depth"].number == doctest::Approx(worst_below).epsilon(1e-6));
     CHECK(jg["above_table"].boolean == (worst_below <= o.ranking.max_intrusion));
 

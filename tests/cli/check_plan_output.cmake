@@ -118,6 +118,8 @@ expect_type(NUMBER grasps 0 quality)  # the CLI fills the epsilon quality
 expect_type(NUMBER grasps 0 table_depth)
 expect_type(NUMBER grasps 0 hand_capsules 0 table_depth)
 expect_type(NUMBER grasps 0 pre_grasp path_table_depth)
+expect_length(1 grasps 0 arm_capsules)  # the iCub's forearm
+expect_type(NUMBER grasps 0 arm_capsules 0 table_depth)
 string(JSON usable GET "${json}" grasps 0 usable)
 expect_length(10 grasps 0 arm_joints)
 expect_length(10 grasps 0 arm_joint_names)

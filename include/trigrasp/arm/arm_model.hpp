@@ -11,6 +11,7 @@
 #include "../detail/check.hpp"
 #include "../detail/joint_names.hpp"
 #include "../detail/zero_or_empty.hpp"
+#include "../kinematics/capsule.hpp"
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -33,6 +34,20 @@ concept ArmModel = requires(const A& arm, const Eigen::Matrix<double, A::kJoints
   { arm.rest() } -> std::convertible_to<Eigen::Matrix<double, A::kJoints, 1>>;
   { arm.linear_constraints() } -> std::convertible_to<std::pair<Eigen::MatrixXd, Eigen::VectorXd>>;
 };
+
+/// Optional: an arm that gives its own collision capsules at joints q, root frame (the iCub's
+/// forearm). The planner keeps them above the support plane and the judge checks them.
+template <class A>
+concept HasArmCapsules = ArmModel<A> && requires(const A& arm, const Eigen::Matrix<double, A::kJoints, 1>& q) {
+  { arm.capsules(q) } -> std::convertible_to<std::vector<Capsule>>;
+};
+
+/// An arm's capsules at q (root frame), or none when it has no model of them.
+template <class A>
+std::vector<Capsule> arm_capsules_of(const A& arm, const Eigen::Matrix<double, A::kJoints, 1>& q) {
+  if constexpr (HasArmCapsules<A>) return arm.capsules(q);
+  else return {};
+}
 
 template <class A>
 constexpr void require_arm_model() {

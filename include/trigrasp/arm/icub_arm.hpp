@@ -23,6 +23,7 @@
 #include "../kinematics/side.hpp"
 #include "arm_model.hpp"
 
+#include <array>
 #include <numbers>
 #include <string>
 #include <vector>
@@ -128,6 +129,35 @@ class BasicIcubArm {
     Eigen::Isometry3d t = base_;
     for (int k = 0; k < kJoints; ++k) t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
     return t * tool_;
+  }
+  /// The forearm as one capsule, root frame: from the elbow's frame (after row 6) to the wrist's
+  /// (after row 7, the forearm's length along it), radius 0.028 m (the iCub's forearm is about
+  /// 5.5 cm across); its round end covers the wrist.
+  std::vector<Capsule> capsules(const Joints& q) const {
+    Eigen::Isometry3d t = base_;
+    Eigen::Vector3d elbow = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 8; ++k) {
+      if (k == 7) elbow = t.translation();
+      t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
+    }
+    return {Capsule{elbow, t.translation(), 0.028, "forearm"}};
+  }
+  /// d(end a)/dq and d(end b)/dq of each capsule of capsules(q), root frame (a joint turns a
+  /// point p about its axis z through o: z x (p - o)).
+  std::vector<std::pair<Eigen::Matrix<double, 3, kJoints>, Eigen::Matrix<double, 3, kJoints>>> capsule_jacobians(const Joints& q) const {
+    std::array<Eigen::Vector3d, 9> o, z;
+    Eigen::Isometry3d t = base_;
+    for (int k = 0; k < 9; ++k) {
+      o[static_cast<std::size_t>(k)] = t.translation();
+      z[static_cast<std::size_t>(k)] = t.linear().col(2);
+      if (k < 8) t = t * dh_transform(links_[static_cast<std::size_t>(k)], q[k] + links_[static_cast<std::size_t>(k)].offset);
+    }
+    Eigen::Matrix<double, 3, kJoints> ja = Eigen::Matrix<double, 3, kJoints>::Zero(), jb = ja;
+    for (std::size_t j = 0; j < 8; ++j) {
+      if (j < 7) ja.col(static_cast<Eigen::Index>(j)) = z[j].cross(o[7] - o[j]);
+      jb.col(static_cast<Eigen::Index>(j)) = z[j].cross(o[8] - o[j]);
+    }
+    return {{ja, jb}};
   }
   /// Geometric Jacobian in the root frame: rows 0-2 linear, 3-5 angular.
   Eigen::Matrix<double, 6, kJoints> jacobian(const Joints& q) const {

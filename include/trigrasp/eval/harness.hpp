@@ -4,7 +4,7 @@
 // The evaluation harness: an object mesh placed in front of the iCub, turned to `views` headings
 // about the vertical, each seen once from the robot's eyes by the single-view sensor with
 // stereo-like noise for each of `seeds` seeds; the planner plans on the view, and the grasp is
-// judged on the complete mesh (mesh_judge.hpp). Results come back per trial and as a Markdown
+// judged on the complete mesh and the table it stands on (mesh_judge.hpp). Results come back per trial and as a Markdown
 // table like the paper's Tables I and II.
 // Frames: root (x backwards, y right, z up); metres, radians, seconds.
 #pragma once
@@ -145,6 +145,10 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
   Eigen::AlignedBox3d box;
   for (const auto& v : vertices) box.extend(mesh_to_root * v);
   const Eigen::Vector3d centre = box.center();
+  // The table the object rests on: the placed mesh's lowest point (the headings turn it about
+  // the vertical, which keeps it). The judge checks every hand and arm capsule against it, and
+  // the planner is given it, as a user who fits it to the scene would be.
+  const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -box.min().z());
   std::vector<Trial> trials;
   for (int k = 0; k < options.views; ++k) {
     const double heading = 2.0 * std::numbers::pi * k / options.views;
@@ -163,6 +167,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       po.viewpoint = camera.position;
       po.mu = options.mu;
       po.seed = t.seed;
+      po.support_plane = table;
       if (options.random_triplets) po.search.search_fraction = 0.1;
       const auto t0 = std::chrono::steady_clock::now();
       PlanResult r;
@@ -194,6 +199,7 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
       JudgeOptions jo = options.judge;
       jo.mu = options.mu;
       jo.arm = po.arm.ik;
+      jo.table = table;
       detail::visit_at(manipulators, g.manipulator, [&](const auto& m) { t.judgement = judge(g, m, truth, jo); });
       t.success = t.judgement.success();
       // The best grasp, r.grasps' first, is judged already.

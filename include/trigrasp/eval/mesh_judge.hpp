@@ -31,6 +31,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -181,6 +182,11 @@ struct JudgeOptions {
   double mu = 0.6;                  ///< friction for the force-closure check on the mesh
   double min_manipulability = 1e-4; ///< sqrt(det(J J^T)) of the arm at the joints returned
   ArmIkOptions arm{};               ///< the reach tolerances
+  /// The table the object stands on (root frame, normal up): no capsule of the hand (pads
+  /// included) or of the arm (HasArmCapsules: the iCub's forearm) may go deeper below it than
+  /// max_below_table. Empty: not checked.
+  std::optional<Eigen::Hyperplane<double, 3>> table;
+  double max_below_table = 0.002;   ///< metres
 };
 
 struct Judgement {
@@ -191,8 +197,13 @@ struct Judgement {
   double worst_penetration = 0.0;           ///< metres, of any capsule
   std::string deepest_part;                 ///< the capsule that went deepest
   double manipulability = 0.0;              ///< sqrt(det(J J^T)) at the returned arm joints (1 without an arm)
+  bool above_table = true;                  ///< no capsule deeper below JudgeOptions::table than max_below_table
+  double table_depth = -std::numeric_limits<double>::infinity();  ///< metres the lowest capsule goes below it
+  std::string lowest_part;                  ///< that capsule
 
-  bool success() const { return pads_on_surface && no_penetration && force_closure && joint_limits && arm_reaches && not_singular; }
+  bool success() const {
+    return pads_on_surface && no_penetration && above_table && force_closure && joint_limits && arm_reaches && not_singular;
+  }
   /// The first criterion that failed, without its numbers ("" on success): for grouping.
   std::string failure_kind() const {
     if (!joint_limits) return "joint limits";
@@ -200,6 +211,7 @@ struct Judgement {
     if (!not_singular) return "singular arm";
     if (!pads_on_surface) return "pad off the surface";
     if (!no_penetration) return "penetration (" + deepest_part + ")";
+    if (!above_table) return "below the table (" + lowest_part + ")";
     if (!force_closure) return "not force closure on the mesh";
     return "";
   }
@@ -213,6 +225,7 @@ struct Judgement {
       return "pad off the surface (" + std::to_string(static_cast<int>(std::lround(worst * 1e3))) + " mm)";
     }
     if (!no_penetration) return "penetration (" + deepest_part + ", " + std::to_string(static_cast<int>(std::lround(worst_penetration * 1e3))) + " mm)";
+    if (!above_table) return "below the table (" + lowest_part + ", " + std::to_string(static_cast<int>(std::lround(table_depth * 1e3))) + " mm)";
     if (!force_closure) return "not force closure on the mesh";
     return "";
   }
@@ -227,6 +240,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
   j.joint_limits = q.size() == hand.lower_limits().size() && (q.array() >= hand.lower_limits().array() - 1e-9).all() &&
                    (q.array() <= hand.upper_limits().array() + 1e-9).all();
   Eigen::Isometry3d palm = g.palm_in_root;
+  std::vector<Capsule> arm_capsules;  // root frame
   j.manipulability = 1.0;
   if constexpr (!std::is_same_v<Arm, NoArm>) {
     const Arm& arm = manipulator.arm;
@@ -240,6 +254,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
     const Eigen::Matrix<double, 6, Arm::kJoints> jac = arm.jacobian(a);
     j.manipulability = std::sqrt(std::max(0.0, (jac * jac.transpose()).determinant()));
     palm = reached;  // the hand goes where the arm takes it
+    arm_capsules = arm_capsules_of(arm, a);
   } else {
     j.arm_reaches = true;
   }
@@ -260,8 +275,21 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
   j.actual_contacts = actual;
   j.force_closure = is_force_closure(actual, o.mu);
 
-  for (const Capsule& c : hand.capsules(q)) {
-    const Eigen::Vector3d a = palm * c.a, b = palm * c.b;
+  std::vector<Capsule> capsules = hand.capsules(q);
+  for (Capsule& c : capsules) {
+    c.a = palm * c.a;
+    c.b = palm * c.b;
+  }
+  capsules.insert(capsules.end(), arm_capsules.begin(), arm_capsules.end());
+  for (const Capsule& c : capsules) {
+    if (o.table) {
+      const double below = c.radius - std::min(o.table->signedDistance(c.a), o.table->signedDistance(c.b));
+      if (below > j.table_depth) {
+        j.table_depth = below;
+        j.lowest_part = c.part;
+      }
+    }
+    const Eigen::Vector3d a = c.a, b = c.b;
     const int steps = std::max(1, static_cast<int>(std::ceil((b - a).norm() / o.capsule_step)));
     for (int s = 0; s <= steps; ++s) {
       const Eigen::Vector3d p = a + (b - a) * (static_cast<double>(s) / steps);
@@ -275,6 +303,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
     }
   }
   j.no_penetration = j.worst_penetration <= o.max_penetration;
+  j.above_table = !(j.table_depth > o.max_below_table);
   return j;
 }
 

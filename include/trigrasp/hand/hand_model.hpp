@@ -14,6 +14,7 @@
 // frame, `r_hand_dh_frame` in the URDF); metres and radians throughout.
 #pragma once
 
+#include "../kinematics/capsule.hpp"
 #include "../detail/joint_names.hpp"
 #include "../detail/zero_or_empty.hpp"
 #include "../kinematics/dh.hpp"
@@ -53,13 +54,7 @@ bool is_pad_centre(const Eigen::Vector3d& p, const HandState<N>& tips) {
   return false;
 }
 
-/// A segment with a radius (metres), palm frame: the coarse collision model of palm and phalanges.
-struct Capsule {
-  Eigen::Vector3d a = Eigen::Vector3d::Zero();
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  double radius = 0.0;
-  const char* part = "";
-};
+// Capsule (kinematics/capsule.hpp), palm frame: the coarse collision model of palm and phalanges.
 
 template <class H>
 concept HandModel = requires(const H& hand, const Eigen::Matrix<double, H::kActuatedJoints, 1>& q) {

@@ -67,6 +67,8 @@ struct ArmIkSolution {
   int evaluations = 0;
   double seconds = 0.0;
   bool deadline_hit = false;  ///< the time budget skipped a start or cut one short
+  /// Metres the arm's lowest capsule goes below the support plane given to solve() (-inf without).
+  double below_support = -std::numeric_limits<double>::infinity();
   std::string reason;  ///< empty when reachable
 };
 
@@ -112,6 +114,53 @@ struct ArmIkProblem {
       }
     }
   }
+  /// With a support plane and an arm that has capsules (HasArmCapsules): each capsule's two ends
+  /// a radius above the plane, radius - height <= 0 (metres); joint derivatives from the arm's
+  /// capsule_jacobians(q) when it has them, else by central differences.
+  const Eigen::Hyperplane<double, 3>* above = nullptr;
+  int above_rows() const {
+    if constexpr (HasArmCapsules<A>) return above ? 2 * static_cast<int>(arm->capsules(rest).size()) : 0;
+    else return 0;
+  }
+  void heights(double* result, const Joints& q) const {
+    if constexpr (HasArmCapsules<A>) {
+      int row = 0;
+      for (const Capsule& c : arm->capsules(q)) {
+        result[row++] = c.radius - above->signedDistance(c.a);
+        result[row++] = c.radius - above->signedDistance(c.b);
+      }
+    }
+  }
+  void above_constraints(unsigned m, double* result, const double* x, double* grad) const {
+    const Joints q = Eigen::Map<const Joints>(x, n);
+    heights(result, q);
+    if (!grad) return;
+    if constexpr (requires { arm->capsule_jacobians(q); }) {  // analytic, when the arm gives them
+      const Eigen::RowVector3d dn = -above->normal().transpose();
+      unsigned row = 0;
+      for (const auto& [ja, jb] : arm->capsule_jacobians(q)) {
+        for (const auto* j : {&ja, &jb}) {
+          const Eigen::Matrix<double, 1, A::kJoints> g = dn * *j;
+          for (int k = 0; k < n; ++k) grad[row * static_cast<unsigned>(n) + static_cast<unsigned>(k)] = g[k];
+          ++row;
+        }
+      }
+      return;
+    }
+    std::vector<double> plus(m), minus(m);
+    constexpr double h = 1e-6;
+    for (int k = 0; k < n; ++k) {
+      Joints qp = q, qm = q;
+      qp[k] += h;
+      qm[k] -= h;
+      heights(plus.data(), qp);
+      heights(minus.data(), qm);
+      for (unsigned i = 0; i < m; ++i) grad[i * static_cast<unsigned>(n) + static_cast<unsigned>(k)] = (plus[i] - minus[i]) / (2.0 * h);
+    }
+  }
+  static void nlopt_above(unsigned m, double* result, unsigned, const double* x, double* grad, void* self) {
+    static_cast<const ArmIkProblem*>(self)->above_constraints(m, result, x, grad);
+  }
   static double nlopt_objective(unsigned, const double* x, double* grad, void* self) {
     return static_cast<ArmIkProblem*>(self)->objective(x, grad);
   }
@@ -138,8 +187,11 @@ class ArmIk {
 
   /// Joints that bring the end effector to `palm_in_root` (root frame); the closest pose found
   /// when it cannot, with the reason. `first_start`: the first start instead of rest() (a nearby
-  /// posture, for a pose near one already solved).
-  Solution solve(const Eigen::Isometry3d& palm_in_root, const std::optional<Joints>& first_start = std::nullopt) const {
+  /// posture, for a pose near one already solved). `support_plane` (root frame, normal up): the
+  /// arm's own capsules (HasArmCapsules: the iCub's forearm) are kept above it, and a solution
+  /// with one more than 0.5 mm below it does not reach.
+  Solution solve(const Eigen::Isometry3d& palm_in_root, const std::optional<Joints>& first_start = std::nullopt,
+                 const std::optional<Eigen::Hyperplane<double, 3>>& support_plane = std::nullopt) const {
     if (!palm_in_root.matrix().allFinite()) detail::throw_invalid("ArmIk::solve", "palm_in_root", "non-finite", "must be finite");
     if (std::abs(palm_in_root.linear().determinant() - 1.0) > 1e-6)
       detail::throw_invalid("ArmIk::solve", "palm_in_root", "not a rotation", "its linear part must be a rotation");
@@ -155,6 +207,9 @@ class ArmIk {
     problem.rest_weight = options_.rest_weight;
     std::tie(problem.a, problem.b) = arm_.linear_constraints();
     problem.n = n;
+    if (support_plane) problem.above = &*support_plane;
+    const int above_rows = problem.above_rows();
+    std::vector<double> heights(static_cast<std::size_t>(above_rows));
     Rng rng(options_.seed);
     Solution best;
     double best_score = std::numeric_limits<double>::infinity();
@@ -178,6 +233,10 @@ class ArmIk {
         nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(problem.a.rows()), &detail::ArmIkProblem<A>::nlopt_constraints,
                                          &problem, tol.data());
       }
+      if (above_rows > 0) {
+        const std::vector<double> tol(static_cast<std::size_t>(above_rows), 1e-6);
+        nlopt_add_inequality_mconstraint(opt.get(), static_cast<unsigned>(above_rows), &detail::ArmIkProblem<A>::nlopt_above, &problem, tol.data());
+      }
       nlopt_set_ftol_abs(opt.get(), 1e-12);
       nlopt_set_xtol_rel(opt.get(), 1e-8);
       nlopt_set_maxeval(opt.get(), options_.max_evaluations);
@@ -191,7 +250,12 @@ class ArmIk {
       s.position_error = (s.reached.translation() - palm_in_root.translation()).norm();
       s.orientation_error = Eigen::AngleAxisd(s.reached.linear() * palm_in_root.linear().transpose()).angle();
       s.solver_status = static_cast<int>(r);
-      const bool within_constraints = problem.a.rows() == 0 || ((problem.a * s.joints.template cast<double>() - problem.b).maxCoeff() <= 1e-6);
+      bool within_constraints = problem.a.rows() == 0 || ((problem.a * s.joints.template cast<double>() - problem.b).maxCoeff() <= 1e-6);
+      if (above_rows > 0) {
+        problem.heights(heights.data(), s.joints);
+        s.below_support = *std::max_element(heights.begin(), heights.end());
+        within_constraints = within_constraints && s.below_support <= 5e-4;
+      }
       s.reachable = within_constraints && s.position_error <= options_.position_tolerance && s.orientation_error <= options_.orientation_tolerance;
       const double score = s.position_error / options_.position_tolerance + s.orientation_error / options_.orientation_tolerance;
       if (s.reachable || score < best_score) {
@@ -209,6 +273,7 @@ class ArmIk {
       best.reason = "unreachable: closest pose " + std::to_string(best.position_error * 1e3) + " mm and " +
                     std::to_string(best.orientation_error) + " rad away (tolerances " + std::to_string(options_.position_tolerance * 1e3) +
                     " mm, " + std::to_string(options_.orientation_tolerance) + " rad)";
+      if (best.below_support > 5e-4) best.reason += "; the arm " + std::to_string(best.below_support * 1e3) + " mm below the table";
     }
     best.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return best;

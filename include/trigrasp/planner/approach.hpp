@@ -94,7 +94,7 @@ PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& opt
     const ArmIk<Arm> arm_ik(man.arm, arm_options);
     std::optional<typename ArmIk<Arm>::Joints> start;
     if (g.arm_joints.size() == Arm::kJoints && g.arm_joints.allFinite()) start = typename ArmIk<Arm>::Joints(g.arm_joints);
-    const auto a = arm_ik.solve(pre.palm_in_root * man.palm_in_end_effector.inverse(), start);
+    const auto a = arm_ik.solve(pre.palm_in_root * man.palm_in_end_effector.inverse(), start, table);
     pre.arm_joints = a.joints;
     pre.reachable = a.reachable;
     pre.arm_position_error = a.position_error;

@@ -103,8 +103,9 @@ struct Grasp {
   /// surface (<= 0: clear).
   double intrusion = 0.0;
   bool clear = true;            ///< intrusion <= RankingOptions::max_intrusion
-  /// Metres the deepest capsule of the hand (pads included) goes below the support plane
-  /// (PlanOptions::support_plane), at the pose the arm reaches; <= 0: above it; -inf without one.
+  /// Metres the deepest capsule of the hand (pads included) or the arm (arm_capsules) goes below
+  /// the support plane (PlanOptions::support_plane), at the pose the arm reaches; <= 0: above it;
+  /// -inf without one.
   double table_depth = -std::numeric_limits<double>::infinity();
   /// table_depth <= RankingOptions::max_intrusion: a grasp under the table is not usable.
   bool above_table = true;
@@ -114,6 +115,9 @@ struct Grasp {
   Eigen::Isometry3d reached_palm_in_root = Eigen::Isometry3d::Identity();
   /// The hand's capsules (palm and phalanges) at hand_joints and reached_palm_in_root, root frame.
   std::vector<PlacedCapsule> hand_capsules;
+  /// The arm's capsules at arm_joints (the iCub's forearm; none for an arm without a model of
+  /// them, HasArmCapsules), root frame; their table_depth counts in table_depth.
+  std::vector<PlacedCapsule> arm_capsules;
   PreGrasp pre_grasp;  ///< see PreGrasp::planned and ApproachOptions
 
   /// A pre-grasp was planned and its approach is not clear: ranks after the clear ones.

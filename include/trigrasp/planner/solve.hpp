@@ -106,8 +106,10 @@ class TaskSolve {
     if (g.hand_joints.size() != HandJoints::RowsAtCompileTime && HandJoints::RowsAtCompileTime != Eigen::Dynamic) return;
     if (g.hand_joints.size() == 0 || !g.hand_joints.allFinite()) return;
     g.hand_capsules = placed_capsules(man_.hand, g.hand_joints, g.reached_palm_in_root, ctx_.object, ctx_.surface, ctx_.options.support_plane);
-    for (const PlacedCapsule& c : g.hand_capsules)
-      if (!std::isnan(c.table_depth)) g.table_depth = std::max(g.table_depth, c.table_depth);
+    if constexpr (HasArm<M>) g.arm_capsules = placed_arm_capsules(man_.arm, g.arm_joints, ctx_.object, ctx_.surface, ctx_.options.support_plane);
+    for (const auto* capsules : {&g.hand_capsules, &g.arm_capsules})
+      for (const PlacedCapsule& c : *capsules)
+        if (!std::isnan(c.table_depth)) g.table_depth = std::max(g.table_depth, c.table_depth);
     g.above_table = !(g.table_depth > ctx_.options.ranking.max_intrusion);
   }
 
@@ -167,7 +169,7 @@ class TaskSolve {
       ArmIkOptions ao = ctx_.options.arm.ik;
       ao.time_budget = std::min(ao.time_budget, arm_left);
       const ArmIk<std::decay_t<decltype(man_.arm)>> arm_ik(man_.arm, ao);
-      const auto a = arm_ik.solve(h.palm * man_.palm_in_end_effector.inverse());
+      const auto a = arm_ik.solve(h.palm * man_.palm_in_end_effector.inverse(), std::nullopt, ctx_.options.support_plane);
       note_time(a.deadline_hit);
       if (!have_arm_ || a.reachable) {
         take_hand(g, h);

@@ -7,7 +7,7 @@
 // orders of one unit quaternion: Eigen's and the ROS/tf2 one). Version 2 added "frame",
 // "hand_joint_names", "arm_joint_names", "pad_radius", "quaternion_xyzw", "reached_palm_pose"
 // "hand_capsules", "approach_blocked" and "pre_grasp"; version 3 added "support_plane",
-// "table_depth" and "above_table" (a grasp and each capsule), and "path_table_depth". Every
+// "table_depth" and "above_table" (a grasp and each capsule), "arm_capsules" and "path_table_depth". Every
 // earlier key is unchanged.
 // {
 //   "schema": "trigrasp-plan/3", "frame": string,
@@ -46,6 +46,8 @@
 //                  capsule, whose pad touches by design), "table_depth": num|null (below the
 //                  support plane, pads included; null without one)}...] (the hand's collision model at
 //                  "hand_joints" and "reached_palm_pose"),
+//     "arm_capsules": [...] (as "hand_capsules": the arm's at "arm_joints", the iCub's forearm;
+//                  empty for an arm without a capsule model; counted in "table_depth"),
 //     "approach_blocked": bool (a pre-grasp was planned and its approach is not clear),
 //     "pre_grasp": {"planned": bool, "palm_pose": pose, "approach_direction": [x,y,z] (unit, the
 //                  way the palm moves in), "hand_joints": [num...] (the open pre-shape),
@@ -204,7 +206,8 @@ inline std::string to_json(const PlanResult& r) {
       << ", \"manipulability\": " << json_number(g.manipulability) << ", \"arm_reason\": " << json_string(g.arm_reason)
       << ", \"intrusion\": " << json_number(g.intrusion) << ", \"clear\": " << (g.clear ? "true" : "false")
       << ", \"table_depth\": " << json_number(g.table_depth) << ", \"above_table\": " << (g.above_table ? "true" : "false")
-      << ",\n     \"hand_capsules\": " << detail::json_capsules(g.hand_capsules) << ",\n     \"approach_blocked\": "
+      << ",\n     \"hand_capsules\": " << detail::json_capsules(g.hand_capsules) << ",\n     \"arm_capsules\": "
+      << detail::json_capsules(g.arm_capsules) << ",\n     \"approach_blocked\": "
       << (g.approach_blocked() ? "true" : "false") << ", \"pre_grasp\": " << detail::json_pre_grasp(g.pre_grasp) << "}";
   }
   o << "\n  ]\n}\n";
