@@ -65,6 +65,10 @@ TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets
     options.judge_candidates = true;
     options.random_triplets = random;
     options.plan.fallbacks.reserve_triplets_per_shape = 2;
+    // Generous: a sanitizer build spends the default 1 s before a grasp the arm reaches above the table.
+    options.plan.time_budget = 30.0;
+    options.plan.hand_ik.time_budget = 30.0;
+    options.plan.arm.ik.time_budget = 30.0;
     const auto trials = eval::evaluate_object("apple", mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
     REQUIRE(trials.size() == 1);
     const eval::Trial& t = trials.front();
