@@ -283,7 +283,7 @@ Judgement judge(const Grasp& g, const Manipulator<Hand, Arm>& manipulator, const
   capsules.insert(capsules.end(), arm_capsules.begin(), arm_capsules.end());
   for (const Capsule& c : capsules) {
     if (o.table) {
-      const double below = c.radius - std::min(o.table->signedDistance(c.a), o.table->signedDistance(c.b));
+      const double below = trigrasp::detail::capsule_table_depth(c.a, c.b, c.radius, *o.table);
       if (below > j.table_depth) {
         j.table_depth = below;
         j.lowest_part = c.part;
