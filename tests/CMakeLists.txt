@@ -107,7 +107,7 @@ add_test(NAME package.install_and_consume
 if(TARGET trigrasp-plan)
   add_test(NAME cli.plan_json_and_svg
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}
-      -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
+      -DSANITIZE=${TRIGRASP_SANITIZE} -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/check_plan_output.cmake)
   # Bad input and unwritable outputs: exit statuses and messages, never a crash or a lost file.
   add_test(NAME cli.bad_input
     COMMAND ${CMAKE_COMMAND} -DPLANNER=$<TARGET_FILE:trigrasp-plan> -DWORK=${CMAKE_CURRENT_BINARY_DIR}

@@ -1,7 +1,14 @@
 # Runs trigrasp-plan on the embedded default object and checks its outputs: the JSON against the
 # schema documented in include/trigrasp/report/json.hpp (every key, its type, array lengths), and the
 # SVG for content. Parsed with CMake's own JSON reader, independent of the writer.
-execute_process(COMMAND ${PLANNER} --json ${WORK}/plan.json --svg ${WORK}/plan.svg RESULT_VARIABLE rc OUTPUT_VARIABLE out)
+# A sanitized build runs several times slower: it gets a longer budget, so that the search ends by
+# its evaluation limit as in a plain build and not by the default 1 s deadline.
+set(budget)
+if(SANITIZE)
+  set(budget --budget 30)
+endif()
+execute_process(COMMAND ${PLANNER} --json ${WORK}/plan.json --svg ${WORK}/plan.svg ${budget}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "trigrasp-plan exited with ${rc}:\n${out}")
 endif()
