@@ -62,4 +62,4 @@ if(TARGET trigrasp_bench_hand_ik)
 endif()
 trigrasp_plain_benchmark(trigrasp_bench_pipeline bench_pipeline.cpp ON trigrasp::io trigrasp::ik trigrasp_icub_planner_once)         # the whole planner
 trigrasp_plain_benchmark(trigrasp_bench_budget bench_budget.cpp OFF trigrasp::ik trigrasp_icub_planner_once)                         # the budget under load
-trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik trigrasp::urdf trigrasp_icub_planner_once)                     # judged on complete meshes
+trigrasp_plain_benchmark(trigrasp_eval eval_harness.cpp ON trigrasp::io trigrasp::ik trigrasp::urdf trigrasp::quality trigrasp_icub_planner_once)                  # judged on complete meshes

@@ -18,6 +18,8 @@
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
 //                                    [--mirror-outset M] [--mirror-from-seen] [--pad-standoff S] [--no-defer]
 //                                    [--thorough] [--hand icub|barrett|robotiq]
+//                                    [--corpus [N]] [--split tuning|validation|both] [--tuning-first SEED]
+//                                    [--families superquadric,bottle,...] [--no-real]
 //
 // --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
 // completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
@@ -60,15 +62,25 @@
 // --max-curvature 0.06 --normal-error 0.16 --pad-standoff 0.0005 --budget 3, the best row);
 // options after it override it.
 //
+// --corpus [N]: the standard run. The generated corpus (trigrasp/eval/corpus.hpp): N objects
+// (default 20) of each of the ten families, for the tuning seeds and for the validation seeds, each
+// seen at its own heading with --seeds noise seeds (3): 600 trials per split; then the real shared
+// objects as above. Prints one table per split, per family, and one for the real objects, per
+// object. --split runs one split only; --tuning-first moves the tuning seeds (it refuses
+// validation seeds: trigrasp::eval::SeedRange); --families restricts the families; --no-real
+// skips the shared objects.
+//
 // Defaults: 6 objects x 8 headings x 3 seeds = 144 plans, about a minute on 2 cores.
 #include "../tests/support/robotiq_3f.hpp"
 #include "shared_data.hpp"
 
-#include <trigrasp/eval/harness.hpp>
+#include <trigrasp/eval/corpus.hpp>
 #include <trigrasp/hand/barrett_hand.hpp>
 #include <trigrasp/hand/urdf_hand.hpp>
 #include <trigrasp/io/obj.hpp>
 
+#include <chrono>
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -93,6 +105,11 @@ int main(int argc, char** argv) {
   eval::HarnessOptions options;
   bool list_trials = false;
   std::string hand = "icub";
+  int corpus = 0;  // objects per family; 0: no corpus
+  std::string split = "both";
+  std::uint64_t tuning_first = 0;
+  bool real = true;
+  std::vector<eval::ObjectFamily> families(eval::kObjectFamilies.begin(), eval::kObjectFamilies.end());
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--hand") && i + 1 < argc) {
       hand = argv[++i];
@@ -100,6 +117,42 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "--hand icub|barrett|robotiq\n");
         return 2;
       }
+      continue;
+    }
+    if (!std::strcmp(argv[i], "--corpus")) {
+      corpus = 20;
+      if (i + 1 < argc && std::isdigit(static_cast<unsigned char>(argv[i + 1][0]))) corpus = std::atoi(argv[++i]);
+      continue;
+    }
+    if (!std::strcmp(argv[i], "--split") && i + 1 < argc) {
+      split = argv[++i];
+      if (split != "tuning" && split != "validation" && split != "both") {
+        std::fprintf(stderr, "--split tuning|validation|both\n");
+        return 2;
+      }
+      continue;
+    }
+    if (!std::strcmp(argv[i], "--families") && i + 1 < argc) {
+      families.clear();
+      std::string list = argv[++i];
+      for (std::size_t at = 0; at <= list.size();) {
+        const std::size_t comma = std::min(list.find(',', at), list.size());
+        const auto f = eval::family_from_string(list.substr(at, comma - at));
+        if (!f) {
+          std::fprintf(stderr, "--families: unknown family '%s'\n", list.substr(at, comma - at).c_str());
+          return 2;
+        }
+        families.push_back(*f);
+        at = comma + 1;
+      }
+      continue;
+    }
+    if (!std::strcmp(argv[i], "--no-real")) {
+      real = false;
+      continue;
+    }
+    if (!std::strcmp(argv[i], "--tuning-first") && i + 1 < argc) {
+      tuning_first = std::strtoull(argv[++i], nullptr, 10);
       continue;
     }
     if (!std::strcmp(argv[i], "--views") && i + 1 < argc) options.views = std::atoi(argv[++i]);
@@ -156,8 +209,40 @@ int main(int argc, char** argv) {
     }
     else data_dir = argv[i];
   }
+  // The generated corpus, with the hand chosen.
+  auto run_corpus = [&](const eval::SeedRange& range) {
+    if (hand == "barrett")
+      return eval::evaluate_corpus(range, std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, {}, Eigen::Isometry3d::Identity()}),
+                                   options, families);
+    if (hand == "robotiq")
+      return eval::evaluate_corpus(range, std::make_tuple(Manipulator<UrdfHand, NoArm>{"robotiq", robotiq_hand(data_dir), {}, Eigen::Isometry3d::Identity()}),
+                                   options, families);
+    return eval::evaluate_corpus(range, icub_manipulators(), options, families);
+  };
+  std::string corpus_report;
+  if (corpus > 0) {
+    try {
+      std::vector<eval::SeedRange> ranges;
+      if (split != "validation") ranges.emplace_back(eval::Split::tuning, tuning_first, static_cast<std::uint64_t>(corpus));
+      if (split != "tuning") ranges.push_back(eval::SeedRange::validation(static_cast<std::uint64_t>(corpus)));
+      for (const auto& range : ranges) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const std::vector<eval::Trial> trials = run_corpus(range);
+        const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        char head[256];
+        std::snprintf(head, sizeof head, "## Generated objects, %s split (seeds %llu to %llu of each family, %d noise seeds; %.0f s)\n\n",
+                      eval::to_string(range.split()), static_cast<unsigned long long>(range[0]),
+                      static_cast<unsigned long long>(range[range.count() - 1]), options.seeds, seconds);
+        corpus_report += head + eval::family_table(trials) + "\nFailures:\n" + eval::failure_summary(trials) + "\n";
+        std::fprintf(stderr, "%s split: %zu trials in %.0f s\n", eval::to_string(range.split()), trials.size(), seconds);
+      }
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "%s\n", e.what());
+      return 2;
+    }
+  }
   std::vector<eval::Trial> all;
-  for (const auto& pcd : bench::view_files(data_dir)) {
+  for (const auto& pcd : real ? bench::view_files(data_dir) : std::vector<std::filesystem::path>{}) {
     const std::string stem = pcd.stem().string();
     if (stem.size() < 3 || stem.substr(stem.size() - 3) != "_v0") continue;
     const std::string object = stem.substr(0, stem.size() - 3);
@@ -180,8 +265,12 @@ int main(int argc, char** argv) {
   const char* hands = hand == "barrett"   ? "Barrett BH8-280 on a free-floating palm"
                       : hand == "robotiq" ? "Robotiq 3-finger (URDF) on a free-floating palm"
                                           : "iCub (both hands and arms)";
-  std::printf("Judged on the complete meshes: %d headings x %d seeds per object, mu %.2f, %s, phalanx clearance %s\n\n", options.views,
-              options.seeds, options.mu, hands, options.plan.hand_ik.phalanx_clearance ? "on" : "off");
+  std::printf("Judged on the complete meshes and the table: %d noise seeds per view%s, mu %.2f, %s, phalanx clearance %s\n\n", options.seeds,
+              real ? (", " + std::to_string(options.views) + " headings per shared object").c_str() : "", options.mu, hands,
+              options.plan.hand_ik.phalanx_clearance ? "on" : "off");
+  std::printf("%s", corpus_report.c_str());
+  if (!real) return 0;
+  if (corpus > 0) std::printf("## The shared objects (%s)\n\n", data_dir.c_str());
   std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
   if (list_trials) std::printf("\nEvery trial:\n\n%s", eval::trial_table(all).c_str());
   if (options.judge_candidates) std::printf("\nEvery usable grasp the planner solved, judged on the mesh:\n\n%s", eval::candidate_table(all).c_str());

@@ -31,6 +31,7 @@ add_executable(trigrasp_tests
   test_report.cpp
   test_approach.cpp
   test_eval.cpp
+  test_object_generator.cpp
   test_bad_input.cpp
   test_version.cpp)
 target_link_libraries(trigrasp_tests PRIVATE trigrasp::trigrasp trigrasp::quality trigrasp::io trigrasp::ik trigrasp::urdf trigrasp_icub_planner_once doctest::doctest

@@ -60,6 +60,9 @@ struct HarnessOptions {
 
 struct Trial {
   std::string object;
+  std::string family;              ///< a generated object's family (corpus.hpp); empty for a shared mesh
+  std::string split;               ///< a generated object's split, "tuning" or "validation"
+  bool expect_no_grasp = false;    ///< drawn too wide for any hand: "no grasp" with a reason passes
   int view = 0;
   std::uint64_t seed = 0;
   std::size_t points = 0;          ///< in the single view

@@ -103,15 +103,18 @@ class MeshDistance {
     return (p - near.point) / near.distance;
   }
 
-  /// True when p is inside the closed mesh: the majority of three ray-parity votes (rays along
-  /// three skew directions, so that one grazing an edge is outvoted).
+  /// True when p is inside the closed mesh: the majority of three votes, each the winding number
+  /// along a ray (its crossings counted +1 leaving, -1 entering), at least 1. For a closed mesh
+  /// of parts that do not overlap this is the ray's parity; where closed parts overlap (a mug's
+  /// handle ending in its wall) it still says inside. Three skew rays, so that one grazing an
+  /// edge is outvoted.
   bool inside(const Eigen::Vector3d& p) const {
     if (!box_.contains(p)) return false;
     static const Eigen::Vector3d kDirections[3] = {Eigen::Vector3d(0.5773, 0.5774, 0.5775).normalized(),
                                                    Eigen::Vector3d(-0.6, 0.3, 0.7416).normalized(),
                                                    Eigen::Vector3d(0.2, -0.9, -0.3873).normalized()};
     int votes = 0;
-    for (const auto& d : kDirections) votes += crossings(p, d) % 2;
+    for (const auto& d : kDirections) votes += winding_along(p, d) >= 1 ? 1 : 0;
     return votes >= 2;
   }
 
@@ -152,7 +155,7 @@ class MeshDistance {
     Eigen::AlignedBox3d box;
   };
 
-  int crossings(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
+  int winding_along(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
     int count = 0;
     for (const Tri& t : tris_) {
       const Eigen::Vector3d e1 = t.b - t.a, e2 = t.c - t.a;
@@ -166,7 +169,7 @@ class MeshDistance {
       const Eigen::Vector3d q = s.cross(e1);
       const double v = d.dot(q) * inv;
       if (v < 0.0 || u + v > 1.0) continue;
-      if (e2.dot(q) * inv > 0.0) ++count;
+      if (e2.dot(q) * inv > 0.0) count += d.dot(t.normal) > 0.0 ? 1 : -1;
     }
     return count;
   }
