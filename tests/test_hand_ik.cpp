@@ -50,6 +50,13 @@ TEST_CASE_TEMPLATE("hand IK: objective and constraint gradients match central fi
     // Every other trial keeps the phalanges from a sampled surface instead of the ellipsoid.
     static const SurfaceModel surface = sampled_sphere(Eigen::Vector3d(-0.3, 0.0, 0.0), 0.05, 2000);
     if (trial % 2 == 1) p.surface = &surface;
+    // And a few points kept above a tilted support plane.
+    p.table = Eigen::Hyperplane<double, 3>(Eigen::Vector3d(rng.normal(), rng.normal(), 3.0).normalized(), 0.02 * rng.normal());
+    for (std::size_t k = 0; k < 3; ++k) {
+      auto above = p.clearance[k];
+      above.above_table = true;
+      p.clearance.push_back(above);
+    }
     const std::size_t m = p.clearance.size();
     std::vector<double> g(x.size()), gc(4 * x.size()), ge(9 * x.size()), gk(m * x.size()), k0(m);
     std::array<double, 4> c{};
@@ -281,4 +288,44 @@ TEST_CASE("hand IK: the same input gives the same answer") {
   CHECK(a.status == b.status);
   CHECK(a.joints == b.joints);
   CHECK(a.palm.matrix() == b.palm.matrix());
+}
+
+TEST_CASE_TEMPLATE("hand IK with a support plane: the hand is kept above it, where without one it goes under", H, TRIGRASP_TEST_HANDS) {
+  const H hand;
+  const HandIk<H> ik(hand);
+  Rng rng(21);
+  int under_without = 0, solved_with = 0, solved_without = 0;
+  double worst_with = -1.0;
+  for (int trial = 0; trial < 16; ++trial) {
+    const auto made = triplet_from_fk(hand, rng);
+    // A table under the contacts, along a random up, 2 mm under the lowest pad (its centre off
+    // the contact by the fingertip radius, its capsule as thick as the hand's thickest).
+    const Eigen::Vector3d up = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
+    double lowest = std::numeric_limits<double>::infinity(), thickest = 0.0;
+    for (const auto& c : made.contacts) lowest = std::min(lowest, up.dot(c.position + hand.fingertip_radius() * c.normal));
+    for (const Capsule& c : hand.capsules(0.5 * (hand.lower_limits() + hand.upper_limits()))) thickest = std::max(thickest, c.radius);
+    const Eigen::Hyperplane<double, 3> table(up, -(lowest - thickest - 0.002));
+    // The deepest capsule below it (metres; pads included), as the planner measures it.
+    auto depth = [&](const auto& s) {
+      double worst = -std::numeric_limits<double>::infinity();
+      for (const Capsule& c : hand.capsules(s.joints))
+        worst = std::max(worst, c.radius - std::min(table.signedDistance(s.palm * c.a), table.signedDistance(s.palm * c.b)));
+      return worst;
+    };
+    const auto without = ik.solve_all(made.contacts, made.object, 1.0).front();
+    const auto with = ik.solve_all(made.contacts, made.object, 1.0, std::nullopt, nullptr, table).front();
+    if (without.success()) {
+      ++solved_without;
+      under_without += depth(without) > 0.005;
+    }
+    if (with.success()) {
+      ++solved_with;
+      worst_with = std::max(worst_with, depth(with));
+    }
+  }
+  MESSAGE(hand.name() << ": without the table " << solved_without << " solved, " << under_without << " of them more than 5 mm under it; with it "
+                      << solved_with << " solved, the deepest " << 1e3 * worst_with << " mm");
+  CHECK(under_without >= 3);             // the case arises
+  CHECK(worst_with < 1e-4);              // every solution with the table is above it
+  CHECK(solved_with > solved_without - under_without);  // some of those that went under are lifted, not refused
 }

@@ -201,7 +201,7 @@ TEST_CASE("object generator: revolutions and extrusions against their profiles a
 TEST_CASE("object generator: extrusions of concave outlines against point-in-polygon") {
   Rng rng(5);
   for (int k = 0; k < 10; ++k) {
-    std::string kind;
+    const char* kind = "";
     const std::vector<Eigen::Vector2d> outline = eval::detail::random_outline(rng, 0.08, 0.06, kind);
     CAPTURE(kind);
     const double t = 0.03;

@@ -439,8 +439,9 @@ struct ObjectPlacement {
 
 namespace detail {
 
-/// A simple counter-clockwise outline of one of the extrusion kinds, about `size` (metres) across.
-inline std::vector<Eigen::Vector2d> random_outline(Rng& rng, double sx, double sy, std::string& kind) {
+/// A simple counter-clockwise outline of one of the extrusion kinds, sx by sy metres, about its
+/// vertices' mean; `kind` names it.
+inline std::vector<Eigen::Vector2d> random_outline(Rng& rng, double sx, double sy, const char*& kind) {
   std::vector<Eigen::Vector2d> p;
   const int which = static_cast<int>(rng.uniform(0.0, 5.0));
   if (which == 0) {  // convex
@@ -580,9 +581,9 @@ inline void design(ObjectFamily family, Rng& rng, GeneratedObject& o, Eigen::Vec
       const bool flat = family == ObjectFamily::flat;
       const double sx = rng.uniform(0.05, flat ? 0.14 : 0.10), sy = rng.uniform(0.05, flat ? 0.14 : 0.10);
       const double t = flat ? rng.uniform(0.01, 0.04) : rng.uniform(0.04, 0.12);
-      std::string kind;
+      const char* kind = "";
       o.mesh = extrude(random_outline(rng, sx, sy, kind), t);
-      o.description = kind + " outline " + mm(sx) + " x " + mm(sy) + " mm, " + mm(t) + " mm thick";
+      o.description = std::string(kind) + " outline " + mm(sx) + " x " + mm(sy) + " mm, " + mm(t) + " mm thick";
       break;
     }
     case ObjectFamily::stick: {

@@ -127,9 +127,13 @@ class HandIk {
   /// `surface` (optional, same frame): with phalanx_clearance on, the capsule points keep
   /// their radius from it (its signed distance) instead of from the ellipsoid; the palm centre
   /// stays outside the ellipsoid either way.
+  /// `table` (optional, same frame, unit normal up): the support plane the object stands on.
+  /// Every capsule of the hand is kept above it, its radius clear (ends and middles, but the
+  /// pad centres, which sit on the contacts): the IK lifts the hand rather than put it under.
   std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
                                   const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt,
-                                  const SurfaceModel* surface = nullptr) const {
+                                  const SurfaceModel* surface = nullptr,
+                                  const std::optional<Eigen::Hyperplane<double, 3>>& table = std::nullopt) const {
     detail::require_duration("HandIk::solve", "time_budget", time_budget);
     detail::check_contact_input(contacts);
     if (!object.centre.allFinite() || !object.inverse_shape.allFinite())
@@ -143,7 +147,10 @@ class HandIk {
     const Eigen::Vector3d centroid = (contacts[0].position + contacts[1].position + contacts[2].position) / 3.0;
     const Ellipsoid palm_clearance = detail::inflated(object, palm_radius_);
     // The clearance points' grown ellipsoids: once per call, shared by every start.
-    const auto clearance = options_.phalanx_clearance ? clearance_for(object) : std::vector<typename detail::HandIkProblem<H>::ClearancePoint>{};
+    auto clearance = options_.phalanx_clearance ? clearance_for(object) : std::vector<typename detail::HandIkProblem<H>::ClearancePoint>{};
+    if (table) {
+      for (const auto& c : table_points_) clearance.push_back({c.capsule, c.along, {}, c.radius, true});
+    }
 
     std::vector<std::array<int, 3>> assignments;
     std::array<int, 3> perm{0, 1, 2};
@@ -182,6 +189,7 @@ class HandIk {
       problem.object = palm_clearance;
       problem.palm_centre = palm_centre_;
       problem.clearance = clearance;
+      if (table) problem.table = *table;
       if (options_.phalanx_clearance) problem.surface = surface;
       problem.tolerance = options_.position_tolerance;
       const HandState<N> tips0 = hand_.fingertips(q0);
@@ -366,6 +374,16 @@ class HandIk {
         clearance_points_.push_back({k, along, caps[k].radius});
       }
     }
+    // Above the table: every capsule's ends and middle, each once, but the pad centres.
+    std::vector<Eigen::Vector3d> seen;
+    for (std::size_t k = 0; k < caps.size(); ++k) {
+      for (double along : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector3d p = caps[k].a + along * (caps[k].b - caps[k].a);
+        if (at_pad(p) || std::any_of(seen.begin(), seen.end(), [&](const Eigen::Vector3d& t) { return (t - p).norm() < 1e-6; })) continue;
+        seen.push_back(p);
+        table_points_.push_back({k, along, caps[k].radius});
+      }
+    }
   }
   // Samples the joint space once: both limit corners, mid-range, then uniform random joints
   // (fixed seed). Gives the pad spans and the table of sampled starts.
@@ -475,6 +493,7 @@ class HandIk {
     double radius;
   };
   std::vector<ClearanceEnd> clearance_points_;
+  std::vector<ClearanceEnd> table_points_;
   std::array<std::pair<double, double>, 3> spans_{};
 };
 

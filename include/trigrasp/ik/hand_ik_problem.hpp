@@ -50,11 +50,14 @@ struct HandIkProblem {
     double along = 0.0;  ///< 0: the capsule's end a, 1: end b, between: on its axis
     Ellipsoid grown;
     double radius = 0.0;  ///< metres: the capsule's
+    bool above_table = false;  ///< kept its radius above `table` instead (the support plane)
   };
   std::vector<ClearancePoint> clearance;
   /// When set, the clearance points keep their radius from this surface (signed distance)
   /// instead of staying outside their grown ellipsoids.
   const SurfaceModel* surface = nullptr;
+  /// The support plane (unit normal up) for the points marked above_table.
+  Eigen::Hyperplane<double, 3> table{Eigen::Vector3d::UnitZ(), 0.0};
   Eigen::Matrix3d r0 = Eigen::Matrix3d::Identity();
   double tolerance = 1e-3;
   int evaluations = 0;
@@ -172,7 +175,8 @@ struct HandIkProblem {
     if (grad) std::copy(all_grad.begin() + 3 * variables(), all_grad.begin() + 4 * variables(), grad);
   }
   /// Each clearance point outside its grown ellipsoid: 1 - level(p) <= 0; with a surface,
-  /// radius - signed_distance(p) <= 0 (metres). The joint derivatives of the capsule points are
+  /// radius - signed_distance(p) <= 0 (metres); marked above_table, radius - its height over
+  /// the table <= 0 (metres). The joint derivatives of the capsule points are
   /// the hand's capsule_jacobians when it has them (HasCapsuleJacobians), otherwise central
   /// differences of capsules(q); those in the palm pose are analytic.
   void phalanges_outside(double* result, const double* x, double* grad) const {
@@ -206,7 +210,10 @@ struct HandIkProblem {
       const Eigen::Vector3d o = point(caps, clearance[k]);
       const Eigen::Vector3d c = s.p + s.rotation * o;
       Eigen::RowVector3d dc;  // d result / d c
-      if (surface) {
+      if (clearance[k].above_table) {
+        result[k] = clearance[k].radius - table.signedDistance(c);
+        dc = -table.normal().transpose();
+      } else if (surface) {
         Eigen::Vector3d g;
         result[k] = clearance[k].radius - surface->signed_distance(c, &g);
         dc = -g.transpose();

@@ -123,10 +123,11 @@ class TaskSolve {
   void solve_hand(Grasp& g) {
     const auto th = Clock::now();
     hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, std::min(ctx_.options.hand_ik.time_budget, left_), std::nullopt,
-                                         ctx_.surface);
+                                         ctx_.surface, ctx_.options.support_plane);
     const bool first_solve_cut = hand_solutions_.front().deadline_hit;
     if (ctx_.options.hand_ik.phalanx_clearance && !hand_solutions_.front().success() && ctx_.clock.remaining() > 0.0)
-      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget());
+      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget(), std::nullopt, nullptr,
+                                                                       ctx_.options.support_plane);
     record_.hand_seconds = PlanClock::since(th);
     note_time(first_solve_cut || hand_solutions_.front().deadline_hit);
     take_hand(g, hand_solutions_.front());
@@ -194,7 +195,7 @@ class TaskSolve {
          ++round) {
       const Eigen::Isometry3d closest = man_.arm.end_effector(g.arm_joints) * man_.palm_in_end_effector;
       const auto th = Clock::now();
-      const auto again = hand_ik_.solve_all(triplet_, ctx_.object, budget(), closest, ctx_.surface);
+      const auto again = hand_ik_.solve_all(triplet_, ctx_.object, budget(), closest, ctx_.surface, ctx_.options.support_plane);
       const double rehand = PlanClock::since(th);
       record_.hand_seconds += rehand;
       record_.arm_seconds -= rehand;
