@@ -227,8 +227,11 @@ TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm b
 
   o.support_plane = table;
   const PlanResult r = plan(view.points, o);
+  // The view's points within a fingertip of the table (and under it) are no contacts.
+  CHECK(r.table_misfits > 0);
   int usable = 0;
   for (const Grasp& g : r.grasps) {
+    for (const Contact& c : g.contacts) CHECK(table.signedDistance(c.position) > 0.0);
     if (!g.hand_ik_success) continue;
     CHECK(g.table_depth == doctest::Approx(-height(g)).epsilon(1e-6));
     CHECK(g.above_table == (height(g) >= -o.ranking.max_intrusion));

@@ -356,6 +356,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   result.sampled_points = in.ConsumeIntegral<std::size_t>();
   result.contacts = in.ConsumeIntegral<std::size_t>();
   result.pad_misfits = in.ConsumeIntegral<std::size_t>();
+  result.table_misfits = in.ConsumeIntegral<std::size_t>();
   result.edge_points = in.ConsumeIntegral<std::size_t>();
   result.seconds = {any_double(in), any_double(in), any_double(in), any_double(in), any_double(in), any_double(in)};
   const int grasps = in.ConsumeIntegralInRange<int>(0, 3);

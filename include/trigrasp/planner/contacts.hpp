@@ -89,7 +89,7 @@ void check_cloud(const Cloud& cloud, const FrontEndOptions& options, PlanResult&
 
 /// Why fewer than 3 sampled points became contacts: the causes, largest first.
 inline std::string no_contacts_reason(const Normals& normals, std::size_t contacts, std::size_t sampled, std::size_t pad_misfits,
-                                      const FrontEndOptions& options) {
+                                      std::size_t table_misfits, const FrontEndOptions& options) {
   std::string why = "fewer than 3 contacts (" + std::to_string(contacts) + " of " + std::to_string(sampled) + " sampled points): ";
   std::vector<std::pair<std::size_t, std::string>> causes;
   causes.emplace_back(normals.degenerate_count,
@@ -100,6 +100,8 @@ inline std::string no_contacts_reason(const Normals& normals, std::size_t contac
   causes.emplace_back(pad_misfits, std::to_string(pad_misfits) +
                                        " have normals that would send a fingertip pad into the cloud (pad_fit_tolerance; "
                                        "is the object smaller than a fingertip, or the cloud not in metres?)");
+  causes.emplace_back(table_misfits, std::to_string(table_misfits) +
+                                         " are so near the table that a fingertip pad on them would go below it (support_plane)");
   std::stable_sort(causes.begin(), causes.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
   bool first = true;
   for (const auto& [count, text] : causes) {
@@ -162,7 +164,14 @@ std::optional<FrontEnd> run_front_end(const Cloud& cloud, const PlanOptions& opt
       ++result.pad_misfits;
       continue;
     }
-    in_root.push_back(Contact{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()});
+    const Contact root{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()};
+    // A pad on a contact within a fingertip of the table would go below it: no hand takes it.
+    if (options.support_plane &&
+        options.support_plane->signedDistance(root.position + pad_radius * root.normal) < pad_radius - options.ranking.max_intrusion) {
+      ++result.table_misfits;
+      continue;
+    }
+    in_root.push_back(root);
     index.push_back(in_cloud_frame.cloud_index(k));
     out.on_edge.push_back(fe.max_contact_curvature && normals.curvature[valid[k]] > *fe.max_contact_curvature);
     out.plane_offset.push_back(normals.plane_offset[valid[k]]);
@@ -172,7 +181,7 @@ std::optional<FrontEnd> run_front_end(const Cloud& cloud, const PlanOptions& opt
   result.contacts = out.contacts.size();
   result.seconds.normals = PlanClock::since(t);
   if (out.contacts.size() < 3) {
-    fail(result, PlanStage::Normals, no_contacts_reason(normals, out.contacts.size(), sample.size(), result.pad_misfits, fe), clock);
+    fail(result, PlanStage::Normals, no_contacts_reason(normals, out.contacts.size(), sample.size(), result.pad_misfits, result.table_misfits, fe), clock);
     return std::nullopt;
   }
   return out;

@@ -160,6 +160,9 @@ struct PlanResult {
   /// Sampled points with a valid normal left out because a pad resting on them would go into the
   /// cloud (FrontEndOptions::pad_fit_tolerance).
   std::size_t pad_misfits = 0;
+  /// Sampled points left out because a pad resting on them would go below the support plane
+  /// (PlanOptions::support_plane): they lie within a fingertip of the table.
+  std::size_t table_misfits = 0;
   /// Contacts counted edges, searched only as the last fallback (FrontEndOptions::max_contact_curvature;
   /// when fewer than 3 others are left, every contact is searched at once).
   std::size_t edge_points = 0;

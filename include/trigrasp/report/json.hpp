@@ -14,6 +14,7 @@
 //   "support_plane": [a,b,c,d]|null (a x + b y + c z + d = 0, (a,b,c) the unit upward normal), "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
 //             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
+//             "table_misfits" (refused: a pad resting there would go below the support plane),
 //             "edge_points" (contacts on an edge, searched last: FrontEndOptions::max_contact_curvature)},
 //   "seconds": {"sampling", "normals", "search", "hand_ik", "arm_ik", "total"}, "deadline_hit": bool,
 //   "grasps": [ {                       // usable grasps first, best first
@@ -173,7 +174,7 @@ inline std::string to_json(const PlanResult& r) {
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage))
     << ",\n  \"cloud\": {\"points\": " << r.cloud_points << ", \"thinning_step\": " << r.thinning_step
     << ", \"finite_points\": " << r.finite_points << ", \"sampled_points\": " << r.sampled_points
-    << ", \"contacts\": " << r.contacts << ", \"pad_misfits\": " << r.pad_misfits
+    << ", \"contacts\": " << r.contacts << ", \"pad_misfits\": " << r.pad_misfits << ", \"table_misfits\": " << r.table_misfits
     << ", \"edge_points\": " << r.edge_points << "},\n  \"seconds\": {\"sampling\": " << json_number(r.seconds.sampling)
     << ", \"normals\": " << json_number(r.seconds.normals) << ", \"search\": " << json_number(r.seconds.search)
     << ", \"hand_ik\": " << json_number(r.seconds.hand_ik) << ", \"arm_ik\": " << json_number(r.seconds.arm_ik)
