@@ -159,7 +159,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) options.seeds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--objects") && i + 1 < argc) only = std::string(",") + argv[++i] + ",";
-    else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;
+    else if (!std::strcmp(argv[i], "--clearance")) options.plan.hand_ik.phalanx_clearance = true;  // the default
+    else if (!std::strcmp(argv[i], "--no-clearance")) options.plan.hand_ik.phalanx_clearance = false;
     else if (!std::strcmp(argv[i], "--require-clear")) options.plan.ranking.require_clear = true;
     else if (!std::strcmp(argv[i], "--hidden")) options.plan.fallbacks.hidden_contacts = true;
     else if (!std::strcmp(argv[i], "--trials")) list_trials = true;
@@ -234,6 +235,7 @@ int main(int argc, char** argv) {
                       eval::to_string(range.split()), static_cast<unsigned long long>(range[0]),
                       static_cast<unsigned long long>(range[range.count() - 1]), options.seeds, seconds);
         corpus_report += head + eval::family_table(trials) + "\nFailures:\n" + eval::failure_summary(trials) + "\n";
+        if (list_trials) corpus_report += "Every trial:\n\n" + eval::trial_table(trials) + "\n";
         std::fprintf(stderr, "%s split: %zu trials in %.0f s\n", eval::to_string(range.split()), trials.size(), seconds);
       }
     } catch (const std::invalid_argument& e) {

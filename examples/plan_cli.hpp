@@ -194,8 +194,10 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
       else o.front_end.pad_fit_tolerance.reset();  // negative: no pad check
     } else if (a == "--area-fraction") {
       o.search.area_fraction = real(a, 0.0, 1.0, true);
-    } else if (a == "--clearance") {
+    } else if (a == "--clearance") {  // the default; kept so that older command lines still run
       o.hand_ik.phalanx_clearance = true;
+    } else if (a == "--no-clearance") {
+      o.hand_ik.phalanx_clearance = false;
     } else if (a == "--require-clear") {
       o.ranking.require_clear = true;
     } else if (a == "--hidden-contacts") {

@@ -65,6 +65,9 @@ TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets
     options.judge_candidates = true;
     options.random_triplets = random;
     options.plan.fallbacks.reserve_triplets_per_shape = 2;
+    // Without clearance: this checks the bookkeeping of the candidates, and on this view the arm
+    // reaches none of the three uniformly drawn triplets' hand poses kept clear of the apple.
+    options.plan.hand_ik.phalanx_clearance = false;
     // Generous: a sanitizer build spends the default 1 s before a grasp the arm reaches above the table.
     options.plan.time_budget = 30.0;
     options.plan.hand_ik.time_budget = 30.0;
@@ -72,6 +75,7 @@ TEST_CASE("evaluation harness: every candidate judged, with the swarm's triplets
     const auto trials = eval::evaluate_object("apple", mesh.vertices, mesh.triangles, placement.mesh_to_root, icub_manipulators(), options);
     REQUIRE(trials.size() == 1);
     const eval::Trial& t = trials.front();
+    if (!t.planned) MESSAGE("not planned: " << t.failure);
     REQUIRE(t.planned);
     // The best grasp is one of the candidates: judged alone and among them, the same verdict.
     CHECK(t.candidates >= 1);

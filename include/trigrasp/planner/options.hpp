@@ -250,7 +250,14 @@ struct PlanOptions {
   FrontEndOptions front_end{};
   CompletionOptions completion{};
   CandidateSearchOptions search{};
-  HandIkOptions hand_ik{};
+  /// The planner's hand IK keeps the palm and phalanges clear of the completed view
+  /// (phalanx_clearance on; HandIkOptions alone leaves it off): on the corpus's tuning objects it
+  /// more than doubles the grasps that hold, for about 40% more time.
+  HandIkOptions hand_ik = [] {
+    HandIkOptions o;
+    o.phalanx_clearance = true;
+    return o;
+  }();
   ArmStageOptions arm{};
   ApproachOptions approach{};
   RankingOptions ranking{};
@@ -280,7 +287,7 @@ struct PlanOptions {
 };
 
 /// The planner's thorough settings, on top of `options`: the hand IK keeps the phalanges and the
-/// palm clear of the completed view; eight reserve triplets per shape, the hidden back, the
+/// palm clear of the completed view (as by default); eight reserve triplets per shape, the hidden back, the
 /// search near the top and the edges (curvature above 0.06) as fallbacks; normals trusted to
 /// 0.16 rad; six hand IK passes per triplet while none succeeds; the pads aimed 0.5 mm short of
 /// the contacts; and a budget of at least 3 s, which the fallbacks need.

@@ -3,8 +3,9 @@
 //
 // Stage 6: the order of the grasps, independent of thread timing. Usable grasps (hand IK
 // succeeded, the arm reaches the palm pose, clear when RankingOptions::require_clear) come
-// first; among them those that stay clear of the completed object, then those whose approach
-// from the pre-grasp is clear (Grasp::approach_blocked), and of those the robust ones
+// first, then the others above the table, then those the hand and arm reach; among them those
+// that stay clear of the completed object, then those whose approach from the pre-grasp is
+// clear (Grasp::approach_blocked), and of those the robust ones
 // (force closure with the normals off by up to CandidateSearchOptions::normal_error); among those
 // that do not stay clear, the shallowest first; then by hand IK cost (sum_i 1 + z_i . n_i). When
 // the best is clear, costs within cost_tie of it count as equal and the highest manipulability
@@ -29,6 +30,9 @@ inline void rank_grasps(std::vector<Grasp>& grasps, const RankingOptions& option
   stable_sort_aligned(grasps.begin(), grasps.end(), [](const Grasp& a, const Grasp& b) {
     if (a.usable() != b.usable()) return a.usable();
     if (a.above_table != b.above_table) return a.above_table;
+    // Among the refused, those the hand and the arm both reach first: the closest to usable.
+    const bool a_reached = a.hand_ik_success && a.reachable, b_reached = b.hand_ik_success && b.reachable;
+    if (a_reached != b_reached) return a_reached;
     if (a.clear != b.clear) return a.clear;
     if (a.approach_blocked() != b.approach_blocked()) return !a.approach_blocked();
     if (a.clear && a.robust != b.robust) return a.robust;
