@@ -274,6 +274,8 @@ int main(int argc, char** argv) {
   if (!real) return 0;
   if (corpus > 0) std::printf("## The shared objects (%s)\n\n", data_dir.c_str());
   std::printf("%s\nFailures:\n%s", eval::markdown_table(all).c_str(), eval::failure_summary(all).c_str());
+  // With the corpus, the shared objects in the corpus's format too (failures by kind, 95th percentile).
+  if (corpus > 0) std::printf("\n%s", eval::family_table(all).c_str());
   if (list_trials) std::printf("\nEvery trial:\n\n%s", eval::trial_table(all).c_str());
   if (options.judge_candidates) std::printf("\nEvery usable grasp the planner solved, judged on the mesh:\n\n%s", eval::candidate_table(all).c_str());
 }
