@@ -74,6 +74,16 @@ PlanOptions options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
   return o;
 }
 
+// The same with budgets no deadline can reach: for tests whose outcome must not depend on the
+// machine's speed (a sanitizer build runs several times slower than the 1 s default allows).
+PlanOptions untimed_options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
+  PlanOptions o = options_for(s, at);
+  o.time_budget = 30.0;
+  o.hand_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
+  return o;
+}
+
 template <class Hand, class Arm>
 void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOptions& o, const sensor::View& view,
                  const Scene& scene) {
@@ -188,7 +198,7 @@ TEST_CASE("plan: grasps on single views of a sphere, a box and a cylinder at six
     for (const auto& place : places) {
       const Scene moved = scene.at(place);
       const auto view = view_of(moved.shape, place);
-      const PlanOptions o = options_for(moved, place);
+      const PlanOptions o = untimed_options_for(moved, place);
       const PlanResult r = plan(view.points, o);
       if (!r.found()) {
         CHECK_FALSE(r.reason.empty());
@@ -492,7 +502,7 @@ TEST_CASE("plan: grasps are ranked by the documented rule") {
     CAPTURE(scene.name);
     const sensor::View view = view_of(scene.shape);
     for (const double max_intrusion : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()}) {
-      PlanOptions o = options_for(scene);
+      PlanOptions o = untimed_options_for(scene);
       o.ranking.max_intrusion = max_intrusion;
       const PlanResult r = plan(view.points, o);
       REQUIRE(r.found());
