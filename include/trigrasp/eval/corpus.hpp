@@ -57,31 +57,11 @@ std::vector<Trial> evaluate_corpus(const SeedRange& range, const Manipulators& m
   return all;
 }
 
-namespace detail {
-inline double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const double at = q * static_cast<double>(v.size() - 1);
-  const std::size_t lo = static_cast<std::size_t>(at);
-  const std::size_t hi = std::min(lo + 1, v.size() - 1);
-  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
-}
-}  // namespace detail
-
 /// A Markdown table, one row per family (or per object, for trials with no family) and one
 /// overall: trials, objects drawn too wide for a hand, success, the planner's "no grasp"
 /// answers, the three most frequent failure kinds, median and 95th-percentile plan time.
 inline std::string family_table(const std::vector<Trial>& trials) {
-  std::vector<std::pair<std::string, std::vector<const Trial*>>> rows;
-  std::vector<const Trial*> all;
-  for (const auto& t : trials) {
-    const std::string key = t.family.empty() ? t.object : t.family;
-    auto row = std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.first == key; });
-    if (row == rows.end()) row = rows.insert(rows.end(), {key, {}});
-    row->second.push_back(&t);
-    all.push_back(&t);
-  }
-  rows.emplace_back("**overall**", std::move(all));
+  const auto rows = detail::table_rows(trials, [](const Trial& t) { return t.family.empty() ? t.object : t.family; });
   std::string out =
       "| family | trials | too wide | success | no grasp | most frequent failures | median plan (ms) | 95th pct (ms) |\n"
       "|---|---|---|---|---|---|---|---|\n";

@@ -225,19 +225,34 @@ std::vector<Trial> evaluate_object(const std::string& name, const std::vector<Ei
 }
 
 namespace detail {
-/// A table's rows: each object's trials, in the order of its first trial, then all of them as
-/// "**overall**".
-inline std::vector<std::pair<std::string, std::vector<const Trial*>>> table_rows(const std::vector<Trial>& trials) {
+/// A table's rows: the trials grouped by `key_of` (by default the object), in the order of each
+/// group's first trial, then all of them as "**overall**".
+template <class KeyOf>
+std::vector<std::pair<std::string, std::vector<const Trial*>>> table_rows(const std::vector<Trial>& trials, KeyOf key_of) {
   std::vector<std::pair<std::string, std::vector<const Trial*>>> rows;
   for (const auto& t : trials) {
-    auto row = std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.first == t.object; });
-    if (row == rows.end()) row = rows.insert(rows.end(), {t.object, {}});
+    const std::string key = key_of(t);
+    auto row = std::find_if(rows.begin(), rows.end(), [&](const auto& r) { return r.first == key; });
+    if (row == rows.end()) row = rows.insert(rows.end(), {key, {}});
     row->second.push_back(&t);
   }
   std::vector<const Trial*> all;
   for (const auto& t : trials) all.push_back(&t);
   rows.emplace_back("**overall**", std::move(all));
   return rows;
+}
+inline std::vector<std::pair<std::string, std::vector<const Trial*>>> table_rows(const std::vector<Trial>& trials) {
+  return table_rows(trials, [](const Trial& t) { return t.object; });
+}
+
+/// The q-quantile of `v` (0.5: the median), interpolated between neighbouring ranks; 0 when empty.
+inline double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(at);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (at - static_cast<double>(lo)) * (v[hi] - v[lo]);
 }
 }  // namespace detail
 
@@ -271,8 +286,7 @@ inline std::string markdown_table(const std::vector<Trial>& trials) {
       }
       ms.push_back(t.seconds * 1e3);
     }
-    std::sort(ms.begin(), ms.end());
-    const double median = ms.empty() ? 0.0 : ms.size() % 2 ? ms[ms.size() / 2] : 0.5 * (ms[ms.size() / 2 - 1] + ms[ms.size() / 2]);
+    const double median = detail::percentile(ms, 0.5);
     std::snprintf(line, sizeof line, "| %s | %d | %d | %d/%d/%d/%d | %.3f | %.2f | %d | %d | %d | %d | %d of %d (%.0f%%) | %.1f |\n",
                   name.c_str(), n, fc, shapes[0], shapes[1], shapes[2], shapes[3], planned ? 1e3 * distance / planned : 0.0,
                   planned ? angle / planned : 0.0, n - planned, pads, clear, closure, ok, n, n ? 100.0 * ok / n : 0.0, median);
