@@ -5,8 +5,8 @@
 // worst elapsed time, how often a grasp was found and
 // the worst overrun of the budget; and the same plan with the front end's thinning off (the
 // baseline: every point sampled, indexed and searched for neighbours). Then the settings that
-// once broke the budget in the front end (a 0.5 mm leaf, a 0.1 m or 0.3 m normal radius, the
-// thorough preset), each with the default budget, on the 1M-point cloud: the plan must return
+// once broke the budget in the front end (a 0.5 mm leaf, a 0.1 m or 0.3 m normal radius, a
+// 1 mm leaf with a 3 s budget), each with its budget, on the 1M-point cloud: the plan must return
 // within its budget plus a small slack, saying deadline_hit when the budget cut it short.
 //
 //   ./build/benchmarks/trigrasp_bench_budget [--runs n] [--load n] [--budget seconds]
@@ -120,13 +120,10 @@ int main(int argc, char** argv) {
   struct Stress {
     const char* label;
     double leaf, radius, budget;
-    bool thorough;
   };
-  for (const Stress& st : {Stress{"--leaf 0.0005", 0.0005, 0.0, 1.0, false}, Stress{"--radius 0.1", 0.0, 0.1, 1.0, false},
-                           Stress{"--radius 0.3 --budget 0.1", 0.0, 0.3, 0.1, false},
-                           Stress{"--thorough --leaf 0.001", 0.001, 0.0, 3.0, true}}) {
+  for (const Stress& st : {Stress{"--leaf 0.0005", 0.0005, 0.0, 1.0}, Stress{"--radius 0.1", 0.0, 0.1, 1.0},
+                           Stress{"--radius 0.3 --budget 0.1", 0.0, 0.3, 0.1}, Stress{"--leaf 0.001 --budget 3", 0.001, 0.0, 3.0}}) {
     PlanOptions o;
-    if (st.thorough) o = thorough_options(o);
     o.viewpoint = sensor::icub_eyes_looking_at(kObject).position;
     o.time_budget = st.budget;
     if (st.leaf > 0.0) o.front_end.voxel_leaf = st.leaf;

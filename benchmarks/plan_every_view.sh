@@ -1,5 +1,5 @@
 #!/bin/sh
-# Plans on every view of a data folder with the defaults and with --thorough, budgets long enough
+# Plans on every view of a data folder with the defaults and with --no-fallbacks, budgets long enough
 # that no deadline is hit, and writes one JSON per view and setting without its timings, so that
 # two builds can be compared with `diff -r`: a change meant to keep the behaviour must leave
 # every file as it was.
@@ -11,9 +11,9 @@ cli=$1 views=$2 out=$3
 mkdir -p "$out"
 for cloud in "$views"/*.pcd; do
   name=$(basename "$cloud" .pcd)
-  for setting in defaults thorough; do
+  for setting in defaults no-fallbacks; do
     flag=""
-    [ "$setting" = thorough ] && flag="--thorough"
+    [ "$setting" = no-fallbacks ] && flag="--no-fallbacks"
     # shellcheck disable=SC2086
     "$cli" "$cloud" $flag --budget 120 --threads 2 --json - |
       jq 'del(.seconds)' >"$out/$name.$setting.json"

@@ -200,16 +200,25 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
       o.hand_ik.phalanx_clearance = false;
     } else if (a == "--require-clear") {
       o.ranking.require_clear = true;
-    } else if (a == "--hidden-contacts") {
+    } else if (a == "--hidden-contacts") {  // the default; kept so that older command lines still run
       o.fallbacks.hidden_contacts = true;
+    } else if (a == "--no-hidden-contacts") {
+      o.fallbacks.hidden_contacts = false;
     } else if (a == "--mirror-outset") {
       o.completion.mirror_outset = real(a, 0.0, 0.049);
     } else if (a == "--mirror-from-seen") {
       o.completion.mirror_from_plane = false;
-    } else if (a == "--near-top") {
+    } else if (a == "--near-top") {  // the default
       o.fallbacks.near_top_search = true;
+    } else if (a == "--no-near-top") {
+      o.fallbacks.near_top_search = false;
+    } else if (a == "--no-fallbacks") {
+      o.fallbacks.reserve_triplets_per_shape = 0;
+      o.fallbacks.hidden_contacts = false;
+      o.fallbacks.near_top_search = false;
     } else if (a == "--thorough") {
-      o = trigrasp::thorough_options(o);
+      throw UsageError("--thorough is gone: its fallbacks (reserve triplets, the hidden back, the near-top search) are the defaults, "
+                       "and its other settings passed no more on the evaluation corpus");
     } else if (a == "--ik-starts") {
       o.hand_ik.starts = static_cast<int>(whole(a, 1, 100));
     } else if (a == "--up") {

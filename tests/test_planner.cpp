@@ -74,6 +74,13 @@ PlanOptions options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
   return o;
 }
 
+// The first search's triplets only, for tests that compare a fallback on with it off.
+void without_fallbacks(PlanOptions& o) {
+  o.fallbacks.reserve_triplets_per_shape = 0;
+  o.fallbacks.hidden_contacts = false;
+  o.fallbacks.near_top_search = false;
+}
+
 // The same with budgets no deadline can reach: for tests whose outcome must not depend on the
 // machine's speed (a sanitizer build runs several times slower than the 1 s default allows).
 PlanOptions untimed_options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
@@ -90,8 +97,15 @@ void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOpt
   Triplet t;
   for (std::size_t f = 0; f < 3; ++f) {
     t[f] = g.contacts[f];
-    CHECK((g.contacts[f].position - view.points[g.cloud_indices[f]]).norm() < 1e-12);  // a cloud point
-    CHECK(scene.surface_distance(g.contacts[f].position) < 2e-3);                      // on the true surface
+    if (!g.hidden[f]) {
+      CHECK((g.contacts[f].position - view.points[g.cloud_indices[f]]).norm() < 1e-12);  // a cloud point
+      CHECK(scene.surface_distance(g.contacts[f].position) < 2e-3);                      // on the true surface
+    } else {
+      // On the hidden back (the hidden_contacts fallback): a mirror of the seen point it names,
+      // moved mirror_outset out along its normal on purpose.
+      CHECK((g.contacts[f].position - view.points[g.cloud_indices[f]]).norm() > 1e-3);
+      CHECK(scene.surface_distance(g.contacts[f].position) < 2e-3 + o.completion.mirror_outset);
+    }
   }
   // Force closure by the wrench-space LP with pyramids circumscribing the true cones (64 edges,
   // mu / cos(pi / 64)): a necessary condition the exact test must not contradict. (An inscribed
@@ -169,6 +183,7 @@ int fallback_leaves_clear_plans_unchanged(TurnOn turn_on, bool robust_too) {
     so.hand_ik.time_budget = 30.0;
     so.arm.ik.time_budget = 30.0;
     so.hand_ik.phalanx_clearance = true;
+    without_fallbacks(so);
     const PlanResult plain = plan(sphere_view.points, so);
     if (!plain.found() || !plain.best().clear || (robust_too && !plain.best().robust)) continue;
     ++compared;
@@ -219,11 +234,16 @@ TEST_CASE("plan: grasps on single views of a sphere, a box and a cylinder at six
 TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, and four plans at once agree with one") {
   const Scene scene = scenes()[2];
   const auto view = view_of(scene.shape);
-  // The defaults, and the thorough settings, whose fallbacks and deferred tasks run in rounds.
-  for (const bool thorough : {false, true}) {
-    CAPTURE(thorough);
-    PlanOptions o = thorough ? thorough_options(options_for(scene)) : options_for(scene);
-    // No deadline may cut a run short here, nor the IK's own budgets: four thorough plans at once
+  // The defaults, and every fallback made to run (no grasp counts clear, edges too), whose
+  // deferred tasks run in rounds.
+  for (const bool every_fallback : {false, true}) {
+    CAPTURE(every_fallback);
+    PlanOptions o = options_for(scene);
+    if (every_fallback) {
+      o.ranking.max_intrusion = -1.0;
+      o.front_end.max_contact_curvature = 0.06;
+    }
+    // No deadline may cut a run short here, nor the IK's own budgets: four such plans at once
     // under the sanitizers, beside other tests, take over a minute on two cores.
     o.time_budget = 600.0;
     o.hand_ik.time_budget = 600.0;
@@ -592,6 +612,7 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
 TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first ones is clear and usable") {
   int used = 0, unused = 0;
   for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
+    without_fallbacks(o);
     const PlanResult first = plan(view.points, o);
     o.fallbacks.reserve_triplets_per_shape = 2;
     const PlanResult with_reserve = plan(view.points, o);
@@ -631,6 +652,7 @@ TEST_CASE("plan: deferring the hand-arm rounds of intruding grasps changes no an
   // are left unreached (that is the time saved).
   int views_with_clear = 0, views_without = 0, left_unreached = 0;
   for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
+    without_fallbacks(o);
     o.fallbacks.reserve_triplets_per_shape = 2;
     o.fallbacks.defer_intruding_reach = false;
     const PlanResult full = plan(view.points, o);
@@ -676,6 +698,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   o.time_budget = 30.0;
   o.hand_ik.time_budget = 30.0;
   o.arm.ik.time_budget = 30.0;
+  without_fallbacks(o);
   const PlanResult seen_only = plan(view.points, o);
   REQUIRE_FALSE(seen_only.found());
   CHECK(seen_only.failed_stage == PlanStage::Search);
@@ -719,7 +742,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
 // every grasp count as intruding, so that it runs on every scene. Its triplets are then searched
 // with NearTopPreference: the grasps it adds must sit higher than those found before it, and
 // those must be the plain plan's, unchanged.
-TEST_CASE("thorough_options: the caller's settings kept, and a box showing two faces grasped across it clear of the true box") {
+TEST_CASE("plan, defaults: a box showing two faces grasped across it clear of the true box, by the fallbacks") {
   sensor::Box box;
   box.centre = kObject;
   box.half_extents = {0.02, 0.03, 0.04};
@@ -729,27 +752,12 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
     const double outside = d.cwiseMax(0.0).norm();
     return outside > 0.0 ? outside : d.maxCoeff();
   };
-  PlanOptions mine = options_for(scene);
-  mine.mu = 0.7;
-  mine.seed = 42;
-  mine.time_budget = 30.0;  // no deadline may decide anything here
-  mine.hand_ik.time_budget = 30.0;
-  mine.arm.ik.time_budget = 30.0;
-  const PlanOptions o = thorough_options(mine);
-  CHECK(o.mu == 0.7);
-  CHECK(o.seed == 42);
-  CHECK(o.time_budget == 30.0);
-  CHECK(o.hand_ik.time_budget == 30.0);
-  CHECK(o.hand_ik.phalanx_clearance);
-  CHECK(o.fallbacks.hidden_contacts);
-  CHECK(o.fallbacks.near_top_search);
-  CHECK(o.fallbacks.reserve_triplets_per_shape == 8);
-  CHECK(o.hand_ik.starts == 6);
-  CHECK(o.front_end.max_contact_curvature == 0.06);
-  CHECK(o.search.normal_error == 0.16);
-  CHECK(o.hand_ik.pad_standoff == 0.0005);
-  CHECK(thorough_options().time_budget == 3.0);  // a shorter budget is raised: the fallbacks need it
-  CHECK_NOTHROW(o.validate());
+  PlanOptions o = options_for(scene);
+  o.mu = 0.7;
+  o.seed = 42;
+  o.time_budget = 30.0;  // no deadline may decide anything here
+  o.hand_ik.time_budget = 30.0;
+  o.arm.ik.time_budget = 30.0;
   const PlanResult r = plan(view_of(box).points, o);
   REQUIRE(r.found());
   const Grasp& g = r.best();
@@ -759,7 +767,7 @@ TEST_CASE("thorough_options: the caller's settings kept, and a box showing two f
   const double deepest = deepest_capsule_point(g, box_distance);
   // The planner's own measure, from the completed view (counted clear up to 0.5 mm), is only
   // reported: the judge here is the true box.
-  MESSAGE("thorough grasp on the box: " << deepest * 1e3 << " mm into the true box at its deepest capsule point, "
+  MESSAGE("grasp on the box: " << deepest * 1e3 << " mm into the true box at its deepest capsule point, "
                                          << g.intrusion * 1e3 << " mm by the planner's completed view");
   CHECK(deepest < 0.003);  // the judge's 2 mm, plus the view's noise and the completion's error
 }
@@ -774,6 +782,7 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     o.hand_ik.time_budget = 30.0;
     o.arm.ik.time_budget = 30.0;
     o.ranking.max_intrusion = -1.0;
+    without_fallbacks(o);
     const PlanResult plain = plan(view.points, o);
     REQUIRE(plain.found());
     o.fallbacks.near_top_search = true;

@@ -15,16 +15,30 @@ import trigrasp
 DATA = os.environ.get("TRIGRASP_DATA_DIR", "")
 PLANNER = os.environ.get("TRIGRASP_PLAN", "")
 VIEW = os.path.join(DATA, "views", "mug_v0.pcd")
+# Seconds: a budget no plan here reaches, so that the grasps depend on the seed alone, never on
+# how fast each run went (the CLI and the module are compared on it).
+UNTIMED = 120.0
 
 
 def cli_json(path, *flags):
     with tempfile.TemporaryDirectory() as folder:
         out = os.path.join(folder, "plan.json")
-        run = subprocess.run([PLANNER, path, "--json", out, *flags], capture_output=True, text=True)
+        run = subprocess.run([PLANNER, path, "--json", out, "--budget", str(UNTIMED), *flags], capture_output=True, text=True)
         if run.returncode not in (0, 3):  # 0 a grasp, 3 none; anything else is a failure
             raise AssertionError(f"trigrasp-plan exited {run.returncode}: {run.stderr}")
         with open(out, encoding="utf-8") as f:
-            return json.load(f)
+            report = json.load(f)
+    if report["deadline_hit"]:
+        raise AssertionError("the CLI's plan hit its deadline: the comparison would depend on timing")
+    return report
+
+
+def plan(points, **options):
+    """trigrasp.plan with the untimed budget, checked not to have hit its deadline."""
+    report = trigrasp.plan(points, time_budget=UNTIMED, **options)
+    if report["deadline_hit"]:
+        raise AssertionError("the module's plan hit its deadline: the comparison would depend on timing")
+    return report
 
 
 def without_times(report):
@@ -43,7 +57,7 @@ class PlanLikeTheCommandLine(unittest.TestCase):
         cls.points, cls.viewpoint = trigrasp.read_cloud(VIEW)
 
     def test_the_same_report_as_the_command_line(self):
-        result = trigrasp.plan(self.points, viewpoint=self.viewpoint, seed=3)
+        result = plan(self.points, viewpoint=self.viewpoint, seed=3)
         cli = cli_json(VIEW, "--seed", "3")
         self.assertEqual(result["schema"], "trigrasp-plan/3")
         self.assertEqual(set(result.keys()), set(cli.keys()))
@@ -58,19 +72,19 @@ class PlanLikeTheCommandLine(unittest.TestCase):
         self.assertTrue(np.isfinite(self.points).all())
 
     def test_any_layout_in_place_the_same_grasps(self):
-        reference = without_times(trigrasp.plan(self.points, viewpoint=self.viewpoint))
+        reference = without_times(plan(self.points, viewpoint=self.viewpoint))
         as_double = self.points.astype(np.float64)  # float32 values are exact in float64
-        self.assertEqual(without_times(trigrasp.plan(as_double, viewpoint=self.viewpoint)), reference)
+        self.assertEqual(without_times(plan(as_double, viewpoint=self.viewpoint)), reference)
         padded = np.zeros((len(self.points), 5), dtype=np.float32)
         padded[:, 1:4] = self.points
         strided = padded[:, 1:4]  # not contiguous: read through its strides, not copied
         self.assertFalse(strided.flags["C_CONTIGUOUS"])
-        self.assertEqual(without_times(trigrasp.plan(strided, viewpoint=self.viewpoint)), reference)
+        self.assertEqual(without_times(plan(strided, viewpoint=self.viewpoint)), reference)
         fortran = np.asfortranarray(self.points)
-        self.assertEqual(without_times(trigrasp.plan(fortran, viewpoint=self.viewpoint)), reference)
+        self.assertEqual(without_times(plan(fortran, viewpoint=self.viewpoint)), reference)
 
     def test_options_by_their_names(self):
-        result = trigrasp.plan(self.points, viewpoint=self.viewpoint, root_frame="base", approach={"enabled": False},
+        result = plan(self.points, viewpoint=self.viewpoint, root_frame="base", approach={"enabled": False},
                                front_end={"voxel_leaf": 0.012}, search={"triplets_per_shape": 2})
         self.assertEqual(result["frame"], "base")
         self.assertTrue(all(not g["pre_grasp"]["planned"] for g in result["grasps"]))
@@ -80,7 +94,7 @@ class PlanLikeTheCommandLine(unittest.TestCase):
 
     def test_the_table_like_the_command_line(self):
         # The views' table, z = -0.10 m, given with an unnormalised normal: the same plane.
-        result = trigrasp.plan(self.points, viewpoint=self.viewpoint, support_plane=(0, 0, 2, 0.2))
+        result = plan(self.points, viewpoint=self.viewpoint, support_plane=(0, 0, 2, 0.2))
         self.assertEqual(result["support_plane"], [0, 0, 1, 0.1])
         for g in result["grasps"]:
             if g["usable"]:

@@ -41,6 +41,11 @@ class PlanClock {
   Clock::time_point deadline() const { return deadline_; }
   double elapsed() const { return since(started_); }
   static double since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+  /// The same start with the deadline `fraction` (in [0, 1]) of the budget earlier: the clock of
+  /// the stages that must leave that share to a last one.
+  PlanClock leaving(double fraction) const {
+    return PlanClock(started_, (1.0 - fraction) * std::chrono::duration<double>(deadline_ - started_).count());
+  }
 
  private:
   Clock::time_point started_, deadline_;

@@ -151,7 +151,8 @@ struct ArmStageOptions {
 /// The pre-grasp and approach of the grasps the arm reaches (trigrasp/planner/approach.hpp): a
 /// grasp whose straight approach goes into the completed object, or whose pre-grasp the arm does
 /// not reach, ranks after those whose approach is clear. Planned in ranking order, `grasps` at a
-/// time, until the best-ranked one has a clear approach.
+/// time, until the best-ranked one has a clear approach. When enabled, the stages before it stop
+/// 5% of PlanOptions::time_budget early, so that a plan cut by its deadline still has pre-grasps.
 struct ApproachOptions {
   bool enabled = true;
   std::size_t grasps = 4;    ///< pre-grasps planned at a time (at least this many, when there are)
@@ -191,18 +192,20 @@ struct RankingOptions {
 };
 
 /// The fallback ladder (trigrasp/planner/candidates.hpp): sources of further candidates, each
-/// tried only while no usable grasp that stays clear and is robust is in hand.
+/// tried only while no usable grasp that stays clear and is robust is in hand, so a plan whose
+/// first triplets hold never pays for them. All on by default: on the corpus's tuning split they
+/// take the grasps that hold from about a third of the trials to more than half (benchmarks/README.md).
 struct FallbackOptions {
   /// More triplets per shape kept from the first search and solved next.
-  std::size_t reserve_triplets_per_shape = 0;
+  std::size_t reserve_triplets_per_shape = 2;
   /// Search again over the contacts and their mirrors on the hidden back (for an object the view
   /// cannot be grasped on alone: a box showing no two opposite faces). Not used when the view
   /// contradicts the mirror (CompletionOptions::min_possible_mirrors).
-  bool hidden_contacts = false;
+  bool hidden_contacts = true;
   /// Search again favouring triplets near the view's top (NearTopPreference): a hand that takes
   /// an object near its top keeps clear of what the view does not show below and behind it (a
-  /// mug's inside). Not used without `up`.
-  bool near_top_search = false;
+  /// mug's inside). Not used without a vertical (`up` or `support_plane`).
+  bool near_top_search = true;
   double near_top_band = 0.015;   ///< metres below the view's top where no penalty applies
   double near_top_weight = 10.0;  ///< cost per metre below the band (d and s are of order 0.1-1)
   /// With phalanx clearance: a hand that goes into the object and that the arm does not reach at
@@ -285,23 +288,5 @@ struct PlanOptions {
     fallbacks.validate("PlanOptions::fallbacks");
   }
 };
-
-/// The planner's thorough settings, on top of `options`: the hand IK keeps the phalanges and the
-/// palm clear of the completed view (as by default); eight reserve triplets per shape, the hidden back, the
-/// search near the top and the edges (curvature above 0.06) as fallbacks; normals trusted to
-/// 0.16 rad; six hand IK passes per triplet while none succeeds; the pads aimed 0.5 mm short of
-/// the contacts; and a budget of at least 3 s, which the fallbacks need.
-inline PlanOptions thorough_options(PlanOptions options = {}) {
-  options.hand_ik.phalanx_clearance = true;
-  options.fallbacks.reserve_triplets_per_shape = 8;
-  options.fallbacks.hidden_contacts = true;
-  options.fallbacks.near_top_search = true;
-  options.front_end.max_contact_curvature = 0.06;
-  options.search.normal_error = 0.16;
-  options.hand_ik.starts = 6;
-  options.hand_ik.pad_standoff = 0.0005;
-  options.time_budget = std::max(options.time_budget, 3.0);
-  return options;
-}
 
 }  // namespace trigrasp

@@ -111,7 +111,8 @@ class PlanRun {
       : options_(options),
         manipulators_(manipulators),
         policies_(policies),
-        clock_(clock),
+        plan_clock_(clock),
+        clock_(options.approach.enabled ? clock.leaving(kApproachShare) : clock),
         result_(std::move(result)),
         hand_iks_(std::apply([&](const auto&... ik) { return std::make_tuple(ik.with_options(options.hand_ik)...); }, prepared)) {}
 
@@ -404,6 +405,9 @@ class PlanRun {
   // alike), until the first of them whose approach is clear: every grasp ranked before it has its
   // pre-grasp, and the ranking (approach before robustness) is redone after each batch. Returns
   // with the grasps ranked.
+  // Of the time budget, kept for the pre-grasps: a few arm IK solves, some milliseconds each.
+  static constexpr double kApproachShare = 0.05;
+
   void rank_with_approaches() {
     rank_grasps(result_.grasps, options_.ranking);
     if (!options_.approach.enabled) return;
@@ -420,12 +424,12 @@ class PlanRun {
       if (batch.empty()) return;
       parallel_for_each_index(batch.size(), resolve_threads(options_.threads), [&](std::size_t k) {
         Grasp& g = result_.grasps[batch[k]];
-        if (clock_.remaining() <= 0.0) {
+        if (plan_clock_.remaining() <= 0.0) {
           g.pre_grasp.reason = "not planned: the time budget ran out";
           return;
         }
         ArmIkOptions a = options_.arm.ik;
-        a.time_budget = std::min(a.time_budget, std::max(1e-4, clock_.remaining()));
+        a.time_budget = std::min(a.time_budget, std::max(1e-4, plan_clock_.remaining()));
         visit_at(manipulators_, g.manipulator, [&](const auto& man) {
           g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf,
                                        options_.support_plane);
@@ -451,9 +455,11 @@ class PlanRun {
       else result_.deadline_hit = true;
       if (r.timed_out) result_.deadline_hit = true;
     }
-    rank_with_approaches();
-    // A step skipped for want of time (a fallback search, a round, a retry) cut the plan short too.
+    // A step skipped for want of time (a fallback search, a round, a retry, a pre-grasp) cut the
+    // plan short too.
     if (clock_.remaining() <= 0.0) result_.deadline_hit = true;
+    rank_with_approaches();
+    if (plan_clock_.remaining() <= 0.0) result_.deadline_hit = true;
     result_.seconds.total = clock_.elapsed();
     if (auto why = no_grasp_reason(result_.grasps, options_.ranking)) return fail(result_, why->first, std::move(why->second), clock_);
     return std::move(result_);
@@ -462,7 +468,10 @@ class PlanRun {
   const PlanOptions& options_;
   const std::tuple<Manipulators...>& manipulators_;
   const Policies& policies_;
-  const PlanClock& clock_;
+  // The plan's clock, and the clock of the stages before the approach: it ends kApproachShare of
+  // the budget early, so that a plan the ladder runs to its deadline still plans the pre-grasps.
+  const PlanClock& plan_clock_;
+  const PlanClock clock_;
   PlanResult result_;
   HandIks hand_iks_;
   FrontEnd front_;
