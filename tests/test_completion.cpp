@@ -2,6 +2,7 @@
 // analytic shapes it stands for: the ellipsoid, the mirror by symmetry, the depth image that
 // rules mirrors out, and the flat top's outline.
 #include <trigrasp/eval/harness.hpp>
+#include <trigrasp/eval/object_generator.hpp>
 #include <trigrasp/planner/completion.hpp>
 #include <trigrasp/sensor/mesh_view.hpp>
 #include <trigrasp/normals.hpp>
@@ -10,6 +11,8 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <limits>
 #include <numbers>
 #include <numeric>
 
@@ -312,5 +315,81 @@ TEST_CASE("ViewSymmetry moves a mirrored contact out along its mirrored normal b
     CHECK(from_axis.z() == doctest::Approx(0.01 * k).epsilon(1e-9));
     CHECK((m.normal + radial).norm() < 1e-12);  // the far side, facing away
     CHECK((s.mirror(c).position - (m.position - 0.002 * m.normal)).norm() < 1e-12);
+  }
+}
+
+// What the completion predicts of the hidden side, against the truth, on analytic shapes turned
+// to several headings in front of the iCub: the mirrored contacts it keeps (those the view's depth
+// image allows; no outset, so that only the prediction is measured) and their distance to the
+// true surface (exact, by brute force over the mesh). A box, a round and an elliptic cylinder and
+// a sphere are symmetric under the half turn about their vertical axis, so the prediction can be
+// right and must be; an L-shaped prism has no such symmetry, and its figures are reported only
+// (the depth image refuses some of its mirrors, not all: the wrong back it keeps is the
+// "pad off the surface" failure of the corpus's extrusions).
+TEST_CASE("complete_view against analytic shapes seen from several headings: the hidden surface it predicts and the truth") {
+  struct Solid {
+    const char* name;
+    io::TriangleMesh mesh;  // centred on the origin, z up
+    bool symmetric;
+  };
+  io::TriangleMesh l_prism = eval::detail::extrude(
+      {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.06, 0.0), Eigen::Vector2d(0.06, 0.022), Eigen::Vector2d(0.022, 0.022),
+       Eigen::Vector2d(0.022, 0.05), Eigen::Vector2d(0.0, 0.05)},
+      0.08);
+  for (auto& v : l_prism.vertices) v -= Eigen::Vector3d(0.03, 0.025, 0.04);
+  const std::vector<Solid> solids{{"box", eval::detail::superquadric(0.022, 0.032, 0.04, 0.1, 0.1), true},
+                                  {"cylinder", eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0), true},
+                                  {"elliptic cylinder", eval::detail::superquadric(0.02, 0.036, 0.05, 0.1, 1.0), true},
+                                  {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0), true},
+                                  {"L-shaped prism", l_prism, false}};
+  const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;  // as in the shared views
+  CompletionOptions options;
+  options.mirror_outset = 0.0;
+  for (const Solid& solid : solids) {
+    for (const double heading : {0.0, 0.7, 1.6, 2.5}) {
+      const std::string name = solid.name;
+      CAPTURE(name);
+      CAPTURE(heading);
+      const Eigen::Isometry3d placed = Eigen::Translation3d(centre) * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ());
+      io::TriangleMesh world = solid.mesh;
+      for (auto& v : world.vertices) v = placed * v;
+      const eval::MeshDistance truth(world.vertices, world.triangles);
+      const sensor::View view = sensor::render_mesh(world.vertices, world.triangles, Eigen::Isometry3d::Identity(), camera, noise, 3);
+      REQUIRE(view.points.size() > 500);
+      const KdTree tree(view.points);
+      const auto sample = voxel_sample(view.points, 0.01);
+      NormalOptions no;
+      no.viewpoint = camera.position;
+      const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+      const ContactSet contacts = ContactSet::from_sample(view.points, sample, normals);
+      std::vector<double> offsets;
+      for (std::size_t k = 0; k < normals.size(); ++k)
+        if (normals.valid(k)) offsets.push_back(normals.plane_offset[k]);
+      const detail::CompletedView c = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
+                                                            std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.005);
+      const detail::HiddenSide hidden = detail::mirror_contacts(contacts, offsets, c, options, 0.01);
+      std::vector<double> error;
+      for (std::size_t k = 0; k < hidden.mirrors.size(); ++k)
+        if (hidden.possible[k]) error.push_back(truth.nearest(hidden.mirrors[k].position).distance);
+      REQUIRE(hidden.mirrors.size() > 10);
+      const std::size_t kept = error.size();
+      double median = std::numeric_limits<double>::infinity(), p90 = median;
+      if (kept > 0) {
+        std::sort(error.begin(), error.end());
+        median = error[kept / 2];
+        p90 = error[(kept * 9) / 10];
+      }
+      MESSAGE(std::string(solid.name) << " at " << heading << " rad: " << kept << " of " << hidden.mirrors.size() << " mirrors kept"
+                                     << std::string(hidden.trusted ? "" : " (too few: the symmetry is not trusted)")
+                                     << ", off the true surface by "
+                         << median * 1e3 << " mm (median), " << p90 * 1e3 << " mm (90th percentile)");
+      if (!solid.symmetric) continue;
+      CHECK(hidden.trusted);
+      CHECK(median < 0.003);
+      CHECK(p90 < 0.008);
+    }
   }
 }
