@@ -17,20 +17,20 @@
 //                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
 //                                    [--mirror-outset M] [--mirror-from-seen] [--pad-standoff S] [--no-defer]
-//                                    [--thorough] [--hand icub|barrett|robotiq]
-//                                    [--corpus [N]] [--split tuning|validation|both] [--tuning-first SEED]
+//                                    [--no-fallbacks] [--no-hidden] [--no-near-top] [--hand icub|barrett|robotiq]
+//                                    [--corpus [N]] [--split tuning|validation|both] [--tuning-first SEED] [--tuning-seeds N]
 //                                    [--families superquadric,bottle,...] [--no-real]
 //
-// --clearance turns on HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
-// completed by symmetry during the hand IK; off by default); --triplets, --area-fraction and
+// --no-clearance turns off HandIkOptions::phalanx_clearance (phalanges kept a radius from the view
+// completed by symmetry during the hand IK; on in PlanOptions); --triplets, --area-fraction and
 // --reserve set the planner's triplets_per_shape (1), area_fraction (0.5) and
-// reserve_triplets_per_shape (0: the next best triplets, solved when no grasp is clear and
+// reserve_triplets_per_shape (2: the next best triplets, solved when no grasp is clear and
 // usable); --mid-range-ik-starts starts the hand IK's first pass from mid-range joints (the
 // previous default) instead of sampled configurations, --start-samples sets how many are sampled
 // (HandIkOptions::start_samples); --require-clear: the planner refuses the
 // grasps it counts as going into the object (RankingOptions::require_clear), so they count as
-// planner failures rather than penetrations. --hidden: FallbackOptions::hidden_contacts (the mirrored
-// back searched too when the seen side gives no clear grasp); --point-symmetry: the view
+// planner failures rather than penetrations. --hidden, --no-hidden: FallbackOptions::hidden_contacts (on: the
+// mirrored back searched too when the seen side gives no clear grasp); --point-symmetry: the view
 // completed by point reflection (PlanOptions::up zero) instead of the half turn about the
 // vertical; --budget: the plan's time budget, seconds (1); --hand-budget: each triplet's hand IK
 // budget, seconds (HandIkOptions::time_budget, 0.05). --candidates: every grasp the planner
@@ -48,7 +48,7 @@
 // --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (ArmIkOptions: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
 // --no-joint-hand-arm, --hand-arm-rounds: ArmStageOptions::joint_hand_arm (on) and hand_arm_rounds (2).
-// --near-top, --near-top-band, --near-top-weight: FallbackOptions::near_top_search (off; when no
+// --near-top, --no-near-top, --near-top-band, --near-top-weight: FallbackOptions::near_top_search (on; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
 // and near_top_weight (10 per metre). --max-intrusion: RankingOptions::max_intrusion (0.0005 m: a
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
@@ -57,14 +57,14 @@
 // rather than of their neighbourhoods' fitted planes).
 // --no-defer: FallbackOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
 // the object run at once rather than only when no clear grasp is found). --pad-standoff:
-// HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --thorough:
-// trigrasp::thorough_options (--clearance --reserve 8 --hidden --near-top --ik-starts 6
-// --max-curvature 0.06 --normal-error 0.16 --pad-standoff 0.0005 --budget 3, the best row);
-// options after it override it.
+// HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --no-fallbacks:
+// --reserve 0 --no-hidden --no-near-top (the first search's triplets only).
 //
 // --corpus [N]: the standard run. The generated corpus (trigrasp/eval/corpus.hpp): N objects
 // (default 20) of each of the ten families, for the tuning seeds and for the validation seeds, each
-// seen at its own heading with --seeds noise seeds (3): 600 trials per split; then the real shared
+// seen at its own heading, the validation objects with --seeds noise seeds (3: 600 trials), the
+// tuning objects with --tuning-seeds (1: 200 trials, so that the standard run takes under 10
+// minutes on 2 cores); then the real shared
 // objects as above. Prints one table per split, per family, and one for the real objects, per
 // object. --split runs one split only; --tuning-first moves the tuning seeds (it refuses
 // validation seeds: trigrasp::eval::SeedRange); --families restricts the families; --no-real
@@ -79,6 +79,7 @@
 #include <trigrasp/hand/urdf_hand.hpp>
 #include <trigrasp/io/obj.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cctype>
 #include <cstdio>
@@ -108,6 +109,7 @@ int main(int argc, char** argv) {
   int corpus = 0;  // objects per family; 0: no corpus
   std::string split = "both";
   std::uint64_t tuning_first = 0;
+  int tuning_seeds = 1;  // noise seeds per tuning object: the standard run fits in 10 minutes
   bool real = true;
   std::vector<eval::ObjectFamily> families(eval::kObjectFamilies.begin(), eval::kObjectFamilies.end());
   for (int i = 1; i < argc; ++i) {
@@ -155,6 +157,10 @@ int main(int argc, char** argv) {
       tuning_first = std::strtoull(argv[++i], nullptr, 10);
       continue;
     }
+    if (!std::strcmp(argv[i], "--tuning-seeds") && i + 1 < argc) {
+      tuning_seeds = std::max(1, std::atoi(argv[++i]));
+      continue;
+    }
     if (!std::strcmp(argv[i], "--views") && i + 1 < argc) options.views = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--seeds") && i + 1 < argc) options.seeds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu = std::atof(argv[++i]);
@@ -198,7 +204,13 @@ int main(int argc, char** argv) {
       options.plan.completion.mirror_from_plane = false;
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.ranking.max_intrusion = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-defer")) options.plan.fallbacks.defer_intruding_reach = false;
-    else if (!std::strcmp(argv[i], "--thorough")) options.plan = trigrasp::thorough_options(options.plan);
+    else if (!std::strcmp(argv[i], "--no-near-top")) options.plan.fallbacks.near_top_search = false;
+    else if (!std::strcmp(argv[i], "--no-hidden")) options.plan.fallbacks.hidden_contacts = false;
+    else if (!std::strcmp(argv[i], "--no-fallbacks")) {
+      options.plan.fallbacks.reserve_triplets_per_shape = 0;
+      options.plan.fallbacks.hidden_contacts = false;
+      options.plan.fallbacks.near_top_search = false;
+    }
     else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.fallbacks.near_top_band = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.fallbacks.near_top_weight = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));
@@ -226,7 +238,9 @@ int main(int argc, char** argv) {
       std::vector<eval::SeedRange> ranges;
       if (split != "validation") ranges.emplace_back(eval::Split::tuning, tuning_first, static_cast<std::uint64_t>(corpus));
       if (split != "tuning") ranges.push_back(eval::SeedRange::validation(static_cast<std::uint64_t>(corpus)));
+      const int seeds = options.seeds;
       for (const auto& range : ranges) {
+        options.seeds = range.split() == eval::Split::tuning ? tuning_seeds : seeds;
         const auto t0 = std::chrono::steady_clock::now();
         const std::vector<eval::Trial> trials = run_corpus(range);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -238,6 +252,7 @@ int main(int argc, char** argv) {
         if (list_trials) corpus_report += "Every trial:\n\n" + eval::trial_table(trials) + "\n";
         std::fprintf(stderr, "%s split: %zu trials in %.0f s\n", eval::to_string(range.split()), trials.size(), seconds);
       }
+      options.seeds = seeds;
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;
