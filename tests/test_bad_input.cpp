@@ -444,7 +444,11 @@ TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads"
   trigrasp::PlanOptions o;
   o.viewpoint = trigrasp::sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
   o.threads = 1;
-  o.time_budget = 60.0;                // an outer bound that is never reached
+  // Outer bounds that are never reached, the IK's own per-triplet ones included: a sanitizer build
+  // beside the busy threads below runs many times slower than the 1 s defaults allow.
+  o.time_budget = 600.0;
+  o.hand_ik.time_budget = 600.0;
+  o.arm.ik.time_budget = 600.0;
   o.hand_ik.phalanx_clearance = true;  // the slowest IK: the one a 50 ms limit cut
   o.fallbacks.reserve_triplets_per_shape = 2;
   const trigrasp::PlanResult idle = trigrasp::plan(view.points, o);

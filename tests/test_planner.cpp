@@ -85,9 +85,9 @@ void without_fallbacks(PlanOptions& o) {
 // machine's speed (a sanitizer build runs several times slower than the 1 s default allows).
 PlanOptions untimed_options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
   PlanOptions o = options_for(s, at);
-  o.time_budget = 30.0;
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  o.time_budget = 600.0;
+  o.hand_ik.time_budget = 600.0;
+  o.arm.ik.time_budget = 600.0;
   return o;
 }
 
@@ -277,9 +277,11 @@ TEST_CASE("planner: made once, it gives what plan gives, cloud after cloud, on t
   for (const auto& scene : scenes()) {
     views.push_back(view_of(scene.shape));
     PlanOptions o = options_for(scene);
-    o.time_budget = 30.0;  // no deadline may cut a run short here, nor the IK's own budgets
-    o.hand_ik.time_budget = 30.0;
-    o.arm.ik.time_budget = 30.0;
+    // No deadline may cut a run short here, nor the IK's own budgets: with the fallbacks, two
+    // plans at once under the sanitizers, beside other tests, took over 30 s.
+    o.time_budget = 600.0;
+    o.hand_ik.time_budget = 600.0;
+    o.arm.ik.time_budget = 600.0;
     options.push_back(o);
     expected.push_back(plan(views.back().points, o));  // a Planner made for the call
   }
