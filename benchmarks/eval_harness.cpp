@@ -223,7 +223,7 @@ int main(int argc, char** argv) {
     else data_dir = argv[i];
   }
   // The generated corpus, with the hand chosen.
-  auto run_corpus = [&](const eval::SeedRange& range) {
+  auto run_corpus = [&](const eval::SeedRange& range, const eval::HarnessOptions& options) {
     if (hand == "barrett")
       return eval::evaluate_corpus(range, std::make_tuple(Manipulator<BarrettHand, NoArm>{"barrett", BarrettHand{}, {}, Eigen::Isometry3d::Identity()}),
                                    options, families);
@@ -238,21 +238,20 @@ int main(int argc, char** argv) {
       std::vector<eval::SeedRange> ranges;
       if (split != "validation") ranges.emplace_back(eval::Split::tuning, tuning_first, static_cast<std::uint64_t>(corpus));
       if (split != "tuning") ranges.push_back(eval::SeedRange::validation(static_cast<std::uint64_t>(corpus)));
-      const int seeds = options.seeds;
       for (const auto& range : ranges) {
-        options.seeds = range.split() == eval::Split::tuning ? tuning_seeds : seeds;
+        eval::HarnessOptions split_options = options;
+        if (range.split() == eval::Split::tuning) split_options.seeds = tuning_seeds;
         const auto t0 = std::chrono::steady_clock::now();
-        const std::vector<eval::Trial> trials = run_corpus(range);
+        const std::vector<eval::Trial> trials = run_corpus(range, split_options);
         const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
         char head[256];
         std::snprintf(head, sizeof head, "## Generated objects, %s split (seeds %llu to %llu of each family, %d noise seeds; %.0f s)\n\n",
                       eval::to_string(range.split()), static_cast<unsigned long long>(range[0]),
-                      static_cast<unsigned long long>(range[range.count() - 1]), options.seeds, seconds);
+                      static_cast<unsigned long long>(range[range.count() - 1]), split_options.seeds, seconds);
         corpus_report += head + eval::family_table(trials) + "\nFailures:\n" + eval::failure_summary(trials) + "\n";
         if (list_trials) corpus_report += "Every trial:\n\n" + eval::trial_table(trials) + "\n";
         std::fprintf(stderr, "%s split: %zu trials in %.0f s\n", eval::to_string(range.split()), trials.size(), seconds);
       }
-      options.seeds = seeds;
     } catch (const std::invalid_argument& e) {
       std::fprintf(stderr, "%s\n", e.what());
       return 2;
