@@ -740,10 +740,8 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   CHECK(fallback_leaves_clear_plans_unchanged([](PlanOptions& po) { po.fallbacks.hidden_contacts = true; }, false) >= 1);
 }
 
-// near_top_search runs only when nothing solved so far stays clear; max_intrusion = -1 m makes
-// every grasp count as intruding, so that it runs on every scene. Its triplets are then searched
-// with NearTopPreference: the grasps it adds must sit higher than those found before it, and
-// those must be the plain plan's, unchanged.
+// The defaults on a box showing two faces at right angles: the first search finds no grasp, and the
+// fallbacks must find one across the box that stays out of the true box.
 TEST_CASE("plan, defaults: a box showing two faces grasped across it clear of the true box, by the fallbacks") {
   sensor::Box box;
   box.centre = kObject;
@@ -774,6 +772,10 @@ TEST_CASE("plan, defaults: a box showing two faces grasped across it clear of th
   CHECK(deepest < 0.003);  // the judge's 2 mm, plus the view's noise and the completion's error
 }
 
+// near_top_search runs only when nothing solved so far stays clear; max_intrusion = -1 m makes
+// every grasp count as intruding, so that it runs on every scene. Its triplets are then searched
+// with NearTopPreference: the grasps it adds must sit higher than those found before it, and
+// those must be the plain plan's, unchanged.
 TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favouring the top adds higher grasps") {
   int scenes_with_new = 0;
   for (const Scene& scene : scenes()) {

@@ -400,14 +400,14 @@ class PlanRun {
     }
   }
 
+  // Of the time budget, kept for the pre-grasps: a few arm IK solves, some milliseconds each.
+  static constexpr double kApproachShare = 0.05;
+
   // Pre-grasps in ranking order, ApproachOptions::grasps at a time, among the grasps the hand IK
   // solved and the arm reaches above the table (usable, or refused only by require_clear, so that both rank
   // alike), until the first of them whose approach is clear: every grasp ranked before it has its
   // pre-grasp, and the ranking (approach before robustness) is redone after each batch. Returns
   // with the grasps ranked.
-  // Of the time budget, kept for the pre-grasps: a few arm IK solves, some milliseconds each.
-  static constexpr double kApproachShare = 0.05;
-
   void rank_with_approaches() {
     rank_grasps(result_.grasps, options_.ranking);
     if (!options_.approach.enabled) return;
