@@ -14,9 +14,9 @@
 //                                    [--screening-starts N] [--screened-keep N] [--trials]
 //                                    [--pad-fit-tolerance M] [--separation M]
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
-//                                    [--no-joint-hand-arm] [--hand-arm-rounds N]
+//                                    [--no-joint-hand-arm]
 //                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
-//                                    [--mirror-outset M] [--mirror-from-seen] [--pad-standoff S] [--no-defer]
+//                                    [--mirror-outset M] [--pad-standoff S]
 //                                    [--no-fallbacks] [--no-hidden] [--no-near-top] [--hand icub|barrett|robotiq]
 //                                    [--corpus [N]] [--split tuning|validation|both] [--tuning-first SEED] [--tuning-seeds N]
 //                                    [--families superquadric,bottle,...] [--no-real]
@@ -47,16 +47,13 @@
 // --separation: CandidateSearchOptions::keep_separation (0.02 m; 0: the plain best triplets);
 // --arm-position-tolerance, --arm-orientation-tolerance: the arm's reach (ArmIkOptions: 0.002 m,
 // 0.01 rad), for the planner and for the judge's "arm reaching the palm pose" alike.
-// --no-joint-hand-arm, --hand-arm-rounds: ArmStageOptions::joint_hand_arm (on) and hand_arm_rounds (2).
+// --no-joint-hand-arm: ArmStageOptions::joint_hand_arm (on).
 // --near-top, --no-near-top, --near-top-band, --near-top-weight: FallbackOptions::near_top_search (on; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
 // and near_top_weight (10 per metre). --max-intrusion: RankingOptions::max_intrusion (0.0005 m: a
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
 // CompletionOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
-// --mirror-from-seen: CompletionOptions::mirror_from_plane off (mirrors of the seen points themselves
-// rather than of their neighbourhoods' fitted planes).
-// --no-defer: FallbackOptions::defer_intruding_reach off (the hand-arm rounds of grasps that go into
-// the object run at once rather than only when no clear grasp is found). --pad-standoff:
+// --pad-standoff:
 // HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --no-fallbacks:
 // --reserve 0 --no-hidden --no-near-top (the first search's triplets only).
 //
@@ -192,7 +189,6 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--arm-position-tolerance") && i + 1 < argc) options.plan.arm.ik.position_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--arm-orientation-tolerance") && i + 1 < argc) options.plan.arm.ik.orientation_tolerance = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-joint-hand-arm")) options.plan.arm.joint_hand_arm = false;
-    else if (!std::strcmp(argv[i], "--hand-arm-rounds") && i + 1 < argc) options.plan.arm.hand_arm_rounds = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--separation") && i + 1 < argc) options.plan.search.keep_separation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-curvature") && i + 1 < argc)
       options.plan.front_end.max_contact_curvature = std::atof(argv[++i]);
@@ -200,17 +196,10 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--pad-standoff") && i + 1 < argc)
       options.plan.hand_ik.pad_standoff = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.completion.mirror_outset = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--mirror-from-seen"))
-      options.plan.completion.mirror_from_plane = false;
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.ranking.max_intrusion = std::atof(argv[++i]);
-    else if (!std::strcmp(argv[i], "--no-defer")) options.plan.fallbacks.defer_intruding_reach = false;
     else if (!std::strcmp(argv[i], "--no-near-top")) options.plan.fallbacks.near_top_search = false;
     else if (!std::strcmp(argv[i], "--no-hidden")) options.plan.fallbacks.hidden_contacts = false;
-    else if (!std::strcmp(argv[i], "--no-fallbacks")) {
-      options.plan.fallbacks.reserve_triplets_per_shape = 0;
-      options.plan.fallbacks.hidden_contacts = false;
-      options.plan.fallbacks.near_top_search = false;
-    }
+    else if (!std::strcmp(argv[i], "--no-fallbacks")) options.plan.fallbacks.turn_off();
     else if (!std::strcmp(argv[i], "--near-top-band") && i + 1 < argc) options.plan.fallbacks.near_top_band = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--near-top-weight") && i + 1 < argc) options.plan.fallbacks.near_top_weight = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reserve") && i + 1 < argc) options.plan.fallbacks.reserve_triplets_per_shape = static_cast<std::size_t>(std::atoi(argv[++i]));

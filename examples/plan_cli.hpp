@@ -207,15 +207,13 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
     } else if (a == "--mirror-outset") {
       o.completion.mirror_outset = real(a, 0.0, 0.049);
     } else if (a == "--mirror-from-seen") {
-      o.completion.mirror_from_plane = false;
+      throw UsageError("--mirror-from-seen is gone: mirroring the seen points rather than their fitted planes changed nothing on the evaluation corpus");
     } else if (a == "--near-top") {  // the default
       o.fallbacks.near_top_search = true;
     } else if (a == "--no-near-top") {
       o.fallbacks.near_top_search = false;
     } else if (a == "--no-fallbacks") {
-      o.fallbacks.reserve_triplets_per_shape = 0;
-      o.fallbacks.hidden_contacts = false;
-      o.fallbacks.near_top_search = false;
+      o.fallbacks.turn_off();
     } else if (a == "--thorough") {
       throw UsageError("--thorough is gone: its fallbacks (reserve triplets, the hidden back, the near-top search) are the defaults, "
                        "and its other settings passed no more on the evaluation corpus");

@@ -85,8 +85,6 @@ void print_help() {
       "  --mirror-outset M   metres (default 0.0025): the hidden back's contacts (its search,\n"
       "                      --clearance) are moved this far out along their normals, since the\n"
       "                      completed back is uncertain by a few millimetres\n"
-      "  --mirror-from-seen  mirror the seen points themselves rather than their neighbourhoods'\n"
-      "                      fitted planes (which average the sensor's depth noise away; the default)\n"
       "  --no-near-top       when no grasp found so far is clear, do not search once more favouring\n"
       "                      contacts within 0.015 m of the view's top (along --up), where a hand from\n"
       "                      above keeps clear of the unseen side\n"

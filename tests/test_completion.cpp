@@ -197,8 +197,9 @@ TEST_CASE("complete_view: a standing can's and a sphere's mirrored views lie on 
   }
 }
 
-// CompletionOptions::mirror_from_plane on the same noisy views: a seen point's depth noise goes into
-// its mirror whole, its neighbourhood's fitted plane (Normals::plane_offset) averages it away.
+// mirror_contacts mirrors each contact from its fitted plane: on the same noisy views a seen
+// point's depth noise goes into its mirror whole, its neighbourhood's fitted plane
+// (Normals::plane_offset) averages it away.
 TEST_CASE(
     "complete_view: mirrors made from the contacts' fitted planes lie closer to a noisy can's and sphere's true "
     "backs") {

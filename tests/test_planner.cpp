@@ -74,13 +74,6 @@ PlanOptions options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
   return o;
 }
 
-// The first search's triplets only, for tests that compare a fallback on with it off.
-void without_fallbacks(PlanOptions& o) {
-  o.fallbacks.reserve_triplets_per_shape = 0;
-  o.fallbacks.hidden_contacts = false;
-  o.fallbacks.near_top_search = false;
-}
-
 // The same with budgets no deadline can reach: for tests whose outcome must not depend on the
 // machine's speed (a sanitizer build runs several times slower than the 1 s default allows).
 PlanOptions untimed_options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
@@ -183,7 +176,7 @@ int fallback_leaves_clear_plans_unchanged(TurnOn turn_on, bool robust_too) {
     so.hand_ik.time_budget = 30.0;
     so.arm.ik.time_budget = 30.0;
     so.hand_ik.phalanx_clearance = true;
-    without_fallbacks(so);
+    so.fallbacks.turn_off();
     const PlanResult plain = plan(sphere_view.points, so);
     if (!plain.found() || !plain.best().clear || (robust_too && !plain.best().robust)) continue;
     ++compared;
@@ -234,8 +227,7 @@ TEST_CASE("plan: grasps on single views of a sphere, a box and a cylinder at six
 TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, and four plans at once agree with one") {
   const Scene scene = scenes()[2];
   const auto view = view_of(scene.shape);
-  // The defaults, and every fallback made to run (no grasp counts clear, edges too), whose
-  // deferred tasks run in rounds.
+  // The defaults, and every fallback made to run (no grasp counts clear, edges too).
   for (const bool every_fallback : {false, true}) {
     CAPTURE(every_fallback);
     PlanOptions o = options_for(scene);
@@ -614,7 +606,7 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
 TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first ones is clear and usable") {
   int used = 0, unused = 0;
   for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
-    without_fallbacks(o);
+    o.fallbacks.turn_off();
     const PlanResult first = plan(view.points, o);
     o.fallbacks.reserve_triplets_per_shape = 2;
     const PlanResult with_reserve = plan(view.points, o);
@@ -647,39 +639,6 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
 }
 
-TEST_CASE("plan: deferring the hand-arm rounds of intruding grasps changes no answer when there is time") {
-  // defer_intruding_reach only reorders work: a clear grasp is solved as before, and when none
-  // is found the deferred tasks are solved again in full. With no deadline the best grasp is
-  // the same, and without a clear grasp every grasp is; with one, the deferred intruding grasps
-  // are left unreached (that is the time saved).
-  int views_with_clear = 0, views_without = 0, left_unreached = 0;
-  for_each_round_view_with_clearance([&](const Scene& scene, const sensor::View& view, PlanOptions o) {
-    without_fallbacks(o);
-    o.fallbacks.reserve_triplets_per_shape = 2;
-    o.fallbacks.defer_intruding_reach = false;
-    const PlanResult full = plan(view.points, o);
-    o.fallbacks.defer_intruding_reach = true;
-    const PlanResult deferring = plan(view.points, o);
-    CAPTURE(scene.name);
-    REQUIRE(full.grasps.size() == deferring.grasps.size());
-    REQUIRE(full.found() == deferring.found());
-    if (full.found()) CHECK(same_grasp(full.best(), deferring.best()));
-    const bool clear = full.found() && full.best().clear;
-    if (clear) {
-      ++views_with_clear;
-      const auto usable = [](const PlanResult& r) { return std::count_if(r.grasps.begin(), r.grasps.end(), [](const Grasp& g) { return g.usable(); }); };
-      CHECK(usable(deferring) <= usable(full));
-      left_unreached += static_cast<int>(usable(full) - usable(deferring));
-    } else {
-      ++views_without;
-      for (std::size_t k = 0; k < full.grasps.size(); ++k) CHECK(same_grasp(full.grasps[k], deferring.grasps[k]));
-    }
-  });
-  MESSAGE(views_with_clear << " views with a clear grasp (" << left_unreached << " intruding grasps left unreached), " << views_without << " without");
-  CHECK(views_with_clear >= 1);
-  CHECK(left_unreached >= 1);
-}
-
 // A box turned square to the camera shows only its front and its top: at mu = 0.6 no triplet on
 // faces at right angles is force closure. Completed by the half turn about the vertical, its
 // front stands for its back, and a grasp across the box is found, its hidden contact on the true
@@ -700,7 +659,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   o.time_budget = 30.0;
   o.hand_ik.time_budget = 30.0;
   o.arm.ik.time_budget = 30.0;
-  without_fallbacks(o);
+  o.fallbacks.turn_off();
   const PlanResult seen_only = plan(view.points, o);
   REQUIRE_FALSE(seen_only.found());
   CHECK(seen_only.failed_stage == PlanStage::Search);
@@ -786,7 +745,7 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     o.hand_ik.time_budget = 30.0;
     o.arm.ik.time_budget = 30.0;
     o.ranking.max_intrusion = -1.0;
-    without_fallbacks(o);
+    o.fallbacks.turn_off();
     const PlanResult plain = plan(view.points, o);
     REQUIRE(plain.found());
     o.fallbacks.near_top_search = true;

@@ -81,8 +81,7 @@ trigrasp::PlanOptions options_from(const py::kwargs& kwargs) {
                                                   TRIGRASP_OPTION(max_contact_curvature), TRIGRASP_OPTION(points_per_second),
                                                   TRIGRASP_OPTION(min_points),          TRIGRASP_OPTION(max_extent)};
   static const Setters<CompletionOptions> completion{TRIGRASP_OPTION(clearance_surface), TRIGRASP_OPTION(check_mirrors),
-                                                     TRIGRASP_OPTION(min_possible_mirrors), TRIGRASP_OPTION(mirror_outset),
-                                                     TRIGRASP_OPTION(mirror_from_plane)};
+                                                     TRIGRASP_OPTION(min_possible_mirrors), TRIGRASP_OPTION(mirror_outset)};
   static const Setters<CandidateSearchOptions> search{TRIGRASP_OPTION(normal_error),       TRIGRASP_OPTION(shape_weight),
                                                       TRIGRASP_OPTION(area_fraction),      TRIGRASP_OPTION(shapes),
                                                       TRIGRASP_OPTION(triplets_per_shape), TRIGRASP_OPTION(keep_separation),
@@ -92,13 +91,13 @@ trigrasp::PlanOptions options_from(const py::kwargs& kwargs) {
       TRIGRASP_OPTION(time_budget),        TRIGRASP_OPTION(max_evaluations), TRIGRASP_OPTION(palm_reach),
       TRIGRASP_OPTION(start_samples),      TRIGRASP_OPTION(min_passes),      TRIGRASP_OPTION(pad_standoff),
       TRIGRASP_OPTION(phalanx_clearance)};
-  static const Setters<ArmStageOptions> arm{TRIGRASP_OPTION(hand_arm_rounds), TRIGRASP_OPTION(joint_hand_arm)};
+  static const Setters<ArmStageOptions> arm{TRIGRASP_OPTION(joint_hand_arm)};
   static const Setters<ApproachOptions> approach{TRIGRASP_OPTION(enabled), TRIGRASP_OPTION(grasps), TRIGRASP_OPTION(distance),
                                                  TRIGRASP_OPTION(opening), TRIGRASP_OPTION(path_step)};
   static const Setters<RankingOptions> ranking{TRIGRASP_OPTION(cost_tie), TRIGRASP_OPTION(max_intrusion), TRIGRASP_OPTION(require_clear)};
   static const Setters<FallbackOptions> fallbacks{TRIGRASP_OPTION(reserve_triplets_per_shape), TRIGRASP_OPTION(hidden_contacts),
-                                                  TRIGRASP_OPTION(near_top_search),            TRIGRASP_OPTION(near_top_band),
-                                                  TRIGRASP_OPTION(near_top_weight),            TRIGRASP_OPTION(defer_intruding_reach)};
+                                                  TRIGRASP_OPTION(near_top_search), TRIGRASP_OPTION(near_top_band),
+                                                  TRIGRASP_OPTION(near_top_weight)};
   PlanOptions o;
   for (const auto& [key, v] : kwargs) {
     const std::string name = key.cast<std::string>();

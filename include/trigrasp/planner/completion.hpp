@@ -111,7 +111,8 @@ class ViewDepth {
 };
 
 /// The contact moved `plane_offset` metres along its normal (Normals::plane_offset: onto the plane
-/// fitted to its neighbourhood), where CompletionOptions::mirror_from_plane mirrors it from.
+/// fitted to its neighbourhood), where mirror_contacts mirrors it from: the seen point's depth
+/// noise would go to the back whole, the fitted plane averages it away.
 inline Contact on_fitted_plane(const Contact& c, double plane_offset) {
   return {c.position + plane_offset * c.normal, c.normal};
 }
@@ -386,16 +387,15 @@ struct HiddenSide {
   bool trusted = true;
 };
 
-/// The mirrors of `contacts` by `completed`'s symmetry (made from the fitted planes when
-/// `options.mirror_from_plane`: `plane_offset` of each contact), each checked against the depth
+/// The mirrors of `contacts` by `completed`'s symmetry (made from their fitted planes:
+/// `plane_offset` of each contact, on_fitted_plane), each checked against the depth
 /// image when `options.check_mirrors` (within `voxel_leaf` metres).
 inline HiddenSide mirror_contacts(const ContactSet& contacts, std::span<const double> plane_offset, const CompletedView& completed,
                                   const CompletionOptions& options, double voxel_leaf) {
   HiddenSide out;
   out.mirrors.reserve(contacts.size());
   for (std::size_t k = 0; k < contacts.size(); ++k) {
-    const Contact source = options.mirror_from_plane ? on_fitted_plane(contacts[k], plane_offset[k]) : contacts[k];
-    out.mirrors.push_back(completed.symmetry.mirror(source, options.mirror_outset));
+    out.mirrors.push_back(completed.symmetry.mirror(on_fitted_plane(contacts[k], plane_offset[k]), options.mirror_outset));
     const bool possible = !options.check_mirrors || completed.depth.could_be_hidden(out.mirrors.back().position, voxel_leaf);
     out.possible.push_back(possible);
     out.possible_count += possible;

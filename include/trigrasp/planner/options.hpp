@@ -90,9 +90,6 @@ struct CompletionOptions {
   /// error twice over, and a finger aimed short of the true back still touches it, while one
   /// aimed beyond it goes in.
   double mirror_outset = 0.0025;
-  /// Mirror each contact from the plane fitted to its neighbourhood (Normals::plane_offset)
-  /// rather than from the seen point, whose depth noise the mirror would carry to the back.
-  bool mirror_from_plane = true;
 
   /// `w`: how the error names the group.
   void validate(const char* w = "CompletionOptions") const {
@@ -138,14 +135,11 @@ struct CandidateSearchOptions {
 /// Stage 5: the arm that places the hand.
 struct ArmStageOptions {
   ArmIkOptions ik{};
-  int hand_arm_rounds = 2;     ///< hand IK restarts from the arm's closest pose when it reaches none
-  bool joint_hand_arm = true;  ///< then, still none: solve hand and arm together
+  /// When the arm reaches none of the hand's solutions: solve hand and arm together, from the
+  /// arm's closest approach (the palm then goes where the arm puts it).
+  bool joint_hand_arm = true;
 
-  /// `w`: how the error names the group.
-  void validate(const char* w = "ArmStageOptions") const {
-    ik.validate();
-    if (hand_arm_rounds < 0) detail::throw_invalid(w, "hand_arm_rounds", hand_arm_rounds, "must be >= 0");
-  }
+  void validate() const { ik.validate(); }
 };
 
 /// The pre-grasp and approach of the grasps the arm reaches (trigrasp/planner/approach.hpp): a
@@ -208,11 +202,14 @@ struct FallbackOptions {
   bool near_top_search = true;
   double near_top_band = 0.015;   ///< metres below the view's top where no penalty applies
   double near_top_weight = 10.0;  ///< cost per metre below the band (d and s are of order 0.1-1)
-  /// With phalanx clearance: a hand that goes into the object and that the arm does not reach at
-  /// once waits for its hand-arm rounds until the whole ladder has found no clear grasp (then it
-  /// is solved in full). With time enough the answer is the same; within a budget the time goes
-  /// to the triplets that may stay clear. Only when a fallback adds candidates.
-  bool defer_intruding_reach = true;
+
+  /// No fallback: the first search's triplets only (faster when they fail, fails more often).
+  /// The other members stay as they are.
+  void turn_off() {
+    reserve_triplets_per_shape = 0;
+    hidden_contacts = false;
+    near_top_search = false;
+  }
 
   /// `w`: how the error names the group.
   void validate(const char* w = "FallbackOptions") const {
@@ -282,7 +279,7 @@ struct PlanOptions {
     completion.validate("PlanOptions::completion");
     search.validate(mu, "PlanOptions::search");
     hand_ik.validate();
-    arm.validate("PlanOptions::arm");
+    arm.validate();
     approach.validate("PlanOptions::approach");
     ranking.validate("PlanOptions::ranking");
     fallbacks.validate("PlanOptions::fallbacks");

@@ -130,7 +130,6 @@ class PlanRun {
     for (const HandGroup& g : groups_) objectives_.push_back(group_objective(g, options_, policies_.size_cost, policies_.shape_cost));
     climb_ladder();
     if (candidates_.empty()) return fail(result_, PlanStage::Search, no_triplet_reason(), clock_);
-    solve_deferred();
     return finish();
   }
 
@@ -257,7 +256,7 @@ class PlanRun {
     for (const Source& source : kLadder) {
       if (clear_grasp_in_hand()) return;
       if (source.refines && candidates_.empty()) continue;
-      if ((this->*source.produce)() > 0) solve_new(!defer());
+      if ((this->*source.produce)() > 0) solve_new();
     }
   }
 
@@ -289,13 +288,6 @@ class PlanRun {
 
   // ---- solving -----------------------------------------------------------------------------
 
-  // Deferring pays only when more candidates may follow: otherwise the deferred tasks come next
-  // anyway, their hand IK solved twice.
-  bool defer() const {
-    const FallbackOptions& f = options_.fallbacks;
-    return f.defer_intruding_reach && options_.hand_ik.phalanx_clearance && (f.reserve_triplets_per_shape > 0 || f.hidden_contacts || f.near_top_search);
-  }
-
   bool clear_grasp_in_hand() const {
     return std::any_of(records_.begin(), records_.end(),
                        [](const TaskRecord& r) { return r.grasp && r.grasp->usable() && r.grasp->clear && r.grasp->robust; });
@@ -322,7 +314,7 @@ class PlanRun {
   }
 
   // The tasks of the candidates not yet solved (one per candidate and manipulator of its group).
-  void solve_new(bool chase_reach) {
+  void solve_new() {
     const std::size_t first = tasks_.size();
     for (std::size_t c = solved_candidates_; c < candidates_.size(); ++c) {
       const auto& ms = groups_[candidates_[c].hand_group].manipulators;
@@ -332,12 +324,12 @@ class PlanRun {
     records_.resize(tasks_.size());
     std::vector<std::size_t> list(tasks_.size() - first);
     for (std::size_t i = 0; i < list.size(); ++i) list[i] = first + i;
-    solve_listed(list, chase_reach);
+    solve_listed(list);
   }
 
   // Tasks differ in length (an unreachable palm pose costs extra rounds), so a shared queue in
   // task order keeps every worker busy; each task writes only its own record.
-  void solve_listed(const std::vector<std::size_t>& list, bool chase_reach) {
+  void solve_listed(const std::vector<std::size_t>& list) {
     const SolveContext ctx{options_, clock_, completed_->ellipsoid, surface()};
     parallel_for_each_index(list.size(), resolve_threads(options_.threads), [&](std::size_t i) {
       const std::size_t task = list[i];
@@ -345,14 +337,13 @@ class PlanRun {
       if (left <= 0.0) return;
       const Task& t = tasks_[task];
       for_each_indexed(manipulators_, [&](auto m, const auto& man) {
-        if (m == t.manipulator) solve_task(man, std::get<decltype(m)::value>(hand_iks_), t, ctx, left, chase_reach, records_[task]);
+        if (m == t.manipulator) solve_task(man, std::get<decltype(m)::value>(hand_iks_), t, ctx, left, records_[task]);
       });
     });
   }
 
   template <class M, class HandIkT>
-  void solve_task(const M& man, const HandIkT& hand_ik, const Task& t, const SolveContext& ctx, double left, bool chase_reach,
-                  TaskRecord& record) const {
+  void solve_task(const M& man, const HandIkT& hand_ik, const Task& t, const SolveContext& ctx, double left, TaskRecord& record) const {
     const Candidate& cand = candidates_[t.candidate];
     const Triplet triplet = sets_->set_of(cand).triplet(cand.indices);
     Grasp g;
@@ -377,27 +368,7 @@ class PlanRun {
     g.manipulator_label = man.label;
     g.hand_name = man.hand.name();
     g.pad_radius = man.hand.fingertip_radius();
-    TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left, chase_reach);
-  }
-
-  // No clear grasp after the whole ladder: the deferred tasks solved again in full.
-  void solve_deferred() {
-    if (!defer() || clear_grasp_in_hand() || clock_.remaining() <= 0.0) return;
-    std::vector<std::size_t> list;
-    for (std::size_t task = 0; task < tasks_.size(); ++task) {
-      if (records_[task].deferred) list.push_back(task);
-    }
-    if (list.empty()) return;
-    std::vector<std::pair<double, double>> before;
-    for (std::size_t task : list) {  // a task the budget skips keeps its first time
-      before.emplace_back(records_[task].hand_seconds, records_[task].arm_seconds);
-      records_[task].hand_seconds = records_[task].arm_seconds = 0.0;
-    }
-    solve_listed(list, true);
-    for (std::size_t i = 0; i < list.size(); ++i) {  // the time of both attempts counts
-      records_[list[i]].hand_seconds += before[i].first;
-      records_[list[i]].arm_seconds += before[i].second;
-    }
+    TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left);
   }
 
   // Of the time budget, kept for the pre-grasps: a few arm IK solves, some milliseconds each.

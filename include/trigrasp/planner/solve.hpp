@@ -2,8 +2,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // Stages 4-5 for one candidate and one manipulator (a task): the hand IK, then the arm to each of
-// the hand's solutions in order of cost; when the arm reaches none, the hand IK again from the
-// pose the arm came closest to (hand_arm_rounds), then hand and arm solved together. A task
+// the hand's solutions in order of cost; when the arm reaches none, hand and arm solved together
+// from the arm's closest approach (ArmStageOptions::joint_hand_arm). A task
 // writes only its own record, so the tasks of a plan can run on any number of threads and give
 // the same answer.
 #pragma once
@@ -32,7 +32,6 @@ namespace trigrasp::detail {
 struct TaskRecord {
   std::optional<Grasp> grasp;
   double hand_seconds = 0.0, arm_seconds = 0.0;
-  bool deferred = false;   ///< its hand-arm rounds wait (FallbackOptions::defer_intruding_reach)
   bool timed_out = false;  ///< the budget cut it short somewhere
 };
 
@@ -67,20 +66,18 @@ class TaskSolve {
       : man_(man), hand_ik_(hand_ik), triplet_(triplet), ctx_(ctx), record_(record) {}
 
   /// `left`: seconds of the plan left when the task began (the first hand IK's budget).
-  /// `chase_reach`: run the hand-arm rounds even for a hand that goes into the object.
-  void run(Grasp g, double left, bool chase_reach) {
+  void run(Grasp g, double left) {
     left_ = left;
     record_.timed_out = false;
     solve_hand(g);
-    record_.deferred = false;
     if constexpr (HasArm<M>) {
-      place_with_arm(g, chase_reach);
+      place_with_arm(g);
     } else {
       g.reachable = g.hand_ik_success;
       g.manipulability = g.hand_ik_success ? 1.0 : 0.0;
       g.arm_name = "none";
     }
-    if (g.hand_ik_success && !record_.deferred) g.intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
+    if (g.hand_ik_success) g.intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
     g.clear = g.intrusion <= ctx_.options.ranking.max_intrusion;
     g.clear_required = ctx_.options.ranking.require_clear;
     place_hand(g);
@@ -133,26 +130,12 @@ class TaskSolve {
     take_hand(g, hand_solutions_.front());
   }
 
-  // The arm to the hand's solutions, the deferral, the hand-arm rounds and the joint solve.
-  void place_with_arm(Grasp& g, bool chase_reach) {
+  // The arm to the hand's solutions, then, reaching none, the joint solve.
+  void place_with_arm(Grasp& g) {
     g.arm_name = man_.arm.name();
     const auto ta = Clock::now();
-    bool reached = offer_to_arm(g, hand_solutions_);
-    // A hand that goes into the object is worth the rounds below only when no clear grasp
-    // turns up: with phalanx clearance they are deferred (they cost most of its time).
-    if (!reached && !chase_reach && g.hand_ik_success) {
-      const double intrusion = capsule_intrusion(man_.hand, g.hand_joints, g.palm_in_root, ctx_.object, ctx_.surface);
-      if (intrusion > ctx_.options.ranking.max_intrusion) {
-        record_.deferred = true;  // the hand below stays as it is: its intrusion is final
-        g.intrusion = intrusion;
-        g.arm_reason += "; hand-arm rounds deferred, the hand going " + std::to_string(g.intrusion * 1e3) +
-                        " mm into the object (defer_intruding_reach), and not run: a clear grasp was found or the budget ran out";
-      }
-    }
-    if (!record_.deferred) {
-      reached = hand_arm_rounds(g, reached);
-      if (!reached && have_arm_ && g.hand_ik_success && ctx_.options.arm.joint_hand_arm && ctx_.clock.remaining() > 0.0) joint_solve(g);
-    }
+    const bool reached = offer_to_arm(g, hand_solutions_);
+    if (!reached && have_arm_ && g.hand_ik_success && ctx_.options.arm.joint_hand_arm && ctx_.clock.remaining() > 0.0) joint_solve(g);
     record_.arm_seconds += PlanClock::since(ta);
   }
 
@@ -185,24 +168,6 @@ class TaskSolve {
       if (a.reachable) return true;
     }
     return false;
-  }
-
-  // None reachable: restart the hand IK from the pose the arm came closest to, and offer what it
-  // finds, up to hand_arm_rounds times. The hand's cheapest pose is often on the far side of the
-  // object; the arm's closest approach pulls it round.
-  bool hand_arm_rounds(Grasp& g, bool reached) {
-    for (int round = 0; round < ctx_.options.arm.hand_arm_rounds && !reached && have_arm_ && g.hand_ik_success && ctx_.clock.remaining() > 0.0;
-         ++round) {
-      const Eigen::Isometry3d closest = man_.arm.end_effector(g.arm_joints) * man_.palm_in_end_effector;
-      const auto th = Clock::now();
-      const auto again = hand_ik_.solve_all(triplet_, ctx_.object, budget(), closest, ctx_.surface, ctx_.options.support_plane);
-      const double rehand = PlanClock::since(th);
-      record_.hand_seconds += rehand;
-      record_.arm_seconds -= rehand;
-      note_time(again.front().deadline_hit);
-      reached = offer_to_arm(g, again);
-    }
-    return reached;
   }
 
   // Hand and arm solved together, from the arm's closest approach and that hand solution's
