@@ -394,3 +394,43 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
     }
   }
 }
+
+// The half turn's centre against the free space of a view of a standing cylinder, seen from
+// above as the iCub sees it: a fit moved 12 mm off the true axis to either side puts mirrors off
+// the silhouette, one moved toward the sensor puts them in front of the seen surface, and one
+// moved away lifts the mirrored rim above the top's silhouette; the free-space check brings each
+// back, and keeps the true axis.
+TEST_CASE("free_space_centre: a half turn's centre moved 12 mm off a cylinder's axis comes back within 4 mm, and the true axis stays") {
+  const Eigen::Vector3d centre(-0.3, 0.02, -0.05);
+  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;  // as in the shared views
+  io::TriangleMesh cylinder = eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0);
+  for (auto& v : cylinder.vertices) v += centre;
+  const sensor::View view = sensor::render_mesh(cylinder.vertices, cylinder.triangles, Eigen::Isometry3d::Identity(), camera, noise, 3);
+  REQUIRE(view.points.size() > 500);
+  const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d along = centre - camera.position;
+  along = (along - along.dot(up) * up).normalized();  // horizontal, away from the sensor
+  const Eigen::Vector3d across = up.cross(along);
+  const double cell = 0.005;
+  const detail::ViewDepth depth(view.points, camera.position, (centre - camera.position).normalized(), cell);
+  const double tolerance = detail::kFreeSpaceTolerance * cell;
+  auto horizontal_error = [&](const Eigen::Vector3d& c) {
+    const Eigen::Vector3d e = c - centre;
+    return (e - e.dot(up) * up).norm();
+  };
+  // The true axis is contradicted by almost nothing, and kept.
+  const std::size_t at_truth = detail::contradicted_mirrors(view.points, centre, up, depth, tolerance);
+  CHECK(static_cast<double>(at_truth) < 0.01 * static_cast<double>(view.points.size()));
+  CHECK(horizontal_error(detail::free_space_centre(view.points, centre, up, along, across, depth, tolerance)) < 0.0015);
+  for (const Eigen::Vector3d& moved : {Eigen::Vector3d(0.012 * across), Eigen::Vector3d(-0.012 * across), Eigen::Vector3d(-0.012 * along),
+                                       Eigen::Vector3d(0.012 * along)}) {
+    CAPTURE(moved.transpose());
+    const Eigen::Vector3d fit = centre + moved;
+    CHECK(detail::contradicted_mirrors(view.points, fit, up, depth, tolerance) > 10 * (at_truth + 1));
+    const Eigen::Vector3d checked = detail::free_space_centre(view.points, fit, up, along, across, depth, tolerance);
+    MESSAGE("fit " << moved.norm() * 1e3 << " mm off the axis, checked: " << horizontal_error(checked) * 1e3 << " mm");
+    CHECK(horizontal_error(checked) < 0.004);
+  }
+}

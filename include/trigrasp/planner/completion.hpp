@@ -5,8 +5,8 @@
 // completes it by symmetry: an ellipsoid of the view and its point reflection, which the
 // ranking keeps the palm out of, and a mirror of the seen contacts onto the hidden back (a half
 // turn about the vertical axis through the object when the support's `up` is known), checked
-// against the view's depth image. The mirrors give the hidden contacts and the surface the
-// phalanges keep clear of. Root frame, metres.
+// against the view's depth image, whose free space also corrects the axis. The mirrors give the
+// hidden contacts and the surface the phalanges keep clear of. Root frame, metres.
 #pragma once
 
 #include "../cloud/cloud_traits.hpp"
@@ -69,9 +69,13 @@ class ViewDepth {
     for (const auto& p : points) {
       const auto key = cell_of(p);
       if (!key) continue;
-      const double r = (p - viewpoint).norm();
-      const auto [it, added] = nearest_.try_emplace(*key, r);
-      if (!added) it->second = std::min(it->second, r);
+      keep_nearest(seen_, *key, (p - viewpoint).norm());
+    }
+    // Each cell keeps the nearest range of its 3 x 3 neighbourhood, so that a query reads one cell.
+    nearest_.reserve(4 * seen_.size());
+    for (const auto& [key, r] : seen_) {
+      for (std::int64_t da = -1; da <= 1; ++da)
+        for (std::int64_t db = -1; db <= 1; ++db) keep_nearest(nearest_, key + da * kStride + db, r);
     }
   }
 
@@ -79,21 +83,27 @@ class ViewDepth {
   /// front of the nearest surface seen around its direction (the cell and its 8 neighbours, so
   /// that a gap of a pixel or two is not read as the silhouette; on a steep surface this widens
   /// the band by the slope times a cell), or no surface seen there at all.
-  bool could_be_hidden(const Eigen::Vector3d& p, double tolerance) const {
-    const auto key = cell_of(p);
-    if (!key) return false;
-    double nearest = std::numeric_limits<double>::infinity();
-    for (std::int64_t da = -1; da <= 1; ++da) {
-      for (std::int64_t db = -1; db <= 1; ++db) {
-        const auto it = nearest_.find(*key + da * kStride + db);
-        if (it != nearest_.end()) nearest = std::min(nearest, it->second);
-      }
-    }
-    return std::isfinite(nearest) && (p - viewpoint_).norm() >= nearest - tolerance;
-  }
+  bool could_be_hidden(const Eigen::Vector3d& p, double tolerance) const { return behind(nearest_, p, tolerance); }
+
+  /// could_be_hidden from p's own cell alone: sharper at the silhouette and in front of a steep
+  /// surface, but a pixel the sensor missed reads as free space (for scoring many points, where
+  /// such misses fall alike on every candidate; free_space_centre).
+  bool could_be_hidden_in_cell(const Eigen::Vector3d& p, double tolerance) const { return behind(seen_, p, tolerance); }
+
+  bool empty() const { return nearest_.empty(); }
 
  private:
   static constexpr std::int64_t kStride = std::int64_t{1} << 32;
+  bool behind(const std::unordered_map<std::int64_t, double>& map, const Eigen::Vector3d& p, double tolerance) const {
+    const auto key = cell_of(p);
+    if (!key) return false;
+    const auto it = map.find(*key);
+    return it != map.end() && (p - viewpoint_).norm() >= it->second - tolerance;
+  }
+  static void keep_nearest(std::unordered_map<std::int64_t, double>& map, std::int64_t key, double r) {
+    const auto [it, added] = map.try_emplace(key, r);
+    if (!added) it->second = std::min(it->second, r);
+  }
   // The cell of p's direction (tangent coordinates over the viewing direction); none behind the sensor.
   std::optional<std::int64_t> cell_of(const Eigen::Vector3d& p) const {
     const Eigen::Vector3d d = p - viewpoint_;
@@ -107,8 +117,76 @@ class ViewDepth {
   Eigen::Vector3d viewpoint_ = Eigen::Vector3d::Zero(), toward_ = Eigen::Vector3d::UnitZ(), across_ = Eigen::Vector3d::UnitX(),
                   up_ = Eigen::Vector3d::UnitY();
   double angle_ = 0.0;
-  std::unordered_map<std::int64_t, double> nearest_;
+  std::unordered_map<std::int64_t, double> seen_;     // each cell's nearest range
+  std::unordered_map<std::int64_t, double> nearest_;  // the nearest of each cell's 3 x 3 neighbourhood
 };
+
+/// How many of `points` (root frame) the half turn about the vertical line through `centre`
+/// (axis `up`, unit) puts where the view contradicts them (ViewDepth::could_be_hidden_in_cell,
+/// within `tolerance` metres): in front of the seen surface or off its silhouette.
+inline std::size_t contradicted_mirrors(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& centre, const Eigen::Vector3d& up,
+                                        const ViewDepth& depth, double tolerance) {
+  const ViewSymmetry s{centre, up};
+  std::size_t n = 0;
+  for (const auto& p : points) n += !depth.could_be_hidden_in_cell(s.mirror(p), tolerance);
+  return n;
+}
+
+/// The half turn's centre checked against the view's free space (Bohg et al., "Mind the Gap",
+/// ICRA 2011): a mirror that puts seen points in front of the seen surface or off the
+/// silhouette is the wrong one. For a body the half turn maps onto itself, the true axis maps
+/// the silhouette's two sides onto each other, so a centre off to one side puts mirrors off the
+/// silhouette, and one too near the sensor puts them in front of its edges; one too far away
+/// lifts the mirrored top above the top's silhouette when the sensor looks down on it (as the
+/// iCub's eyes do), and is not contradicted when it looks level. The horizontal centres within kFreeSpaceReach of
+/// `fitted` (the fit of complete_view) are scored by contradicted_mirrors over at most
+/// kFreeSpaceSamples of `points`, on a coarse grid and then a fine one about the best; of those
+/// within kFreeSpaceSlack of the fewest contradictions, the one nearest `fitted` is kept, so a
+/// fit the view does not contradict stays where it is. When every centre leaves more than
+/// kFreeSpaceHolds of the points contradicted, no half turn holds (a cone lying on its side, a
+/// mug's handle, an irregular outline): the least contradicted centre says little about the
+/// object, and the fit stays too. `along`, `across`: unit, horizontal.
+inline constexpr double kFreeSpaceReach = 0.02;      ///< metres
+inline constexpr std::size_t kFreeSpaceSamples = 256;
+inline constexpr double kFreeSpaceSlack = 0.01;      ///< of the points scored (and at least one point)
+inline constexpr double kFreeSpaceHolds = 0.05;      ///< of the points scored
+inline constexpr double kFreeSpaceTolerance = 0.5;   ///< of the depth image's cell: how far in front of the seen surface a mirror may be
+inline Eigen::Vector3d free_space_centre(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& fitted, const Eigen::Vector3d& up,
+                                         const Eigen::Vector3d& along, const Eigen::Vector3d& across, const ViewDepth& depth,
+                                         double tolerance) {
+  if (depth.empty() || points.empty()) return fitted;
+  std::vector<Eigen::Vector3d> sample;
+  const std::size_t step = (points.size() + kFreeSpaceSamples - 1) / kFreeSpaceSamples;
+  for (std::size_t i = 0; i < points.size(); i += step) sample.push_back(points[i]);
+  const auto slack = static_cast<std::size_t>(std::max(1.0, kFreeSpaceSlack * static_cast<double>(sample.size())));
+  // Of the grid about `from` (2 half + 1 steps of `spacing` each way), the centre kept, and the
+  // fewest contradictions on it.
+  auto best_on_grid = [&](const Eigen::Vector3d& from, int half, double spacing) {
+    std::vector<std::pair<Eigen::Vector3d, std::size_t>> scored;
+    std::size_t fewest = sample.size();
+    for (int i = -half; i <= half; ++i) {
+      for (int j = -half; j <= half; ++j) {
+        const Eigen::Vector3d c = from + (i * spacing) * along + (j * spacing) * across;
+        scored.emplace_back(c, contradicted_mirrors(sample, c, up, depth, tolerance));
+        fewest = std::min(fewest, scored.back().second);
+      }
+    }
+    Eigen::Vector3d kept = from;
+    double nearest = std::numeric_limits<double>::infinity();
+    for (const auto& [c, n] : scored) {
+      const double d = (c - fitted).squaredNorm();
+      if (n <= fewest + slack && d < nearest) {
+        nearest = d;
+        kept = c;
+      }
+    }
+    return std::pair{kept, fewest};
+  };
+  constexpr int kCoarse = 8, kFine = 5;
+  const auto [coarse, fewest] = best_on_grid(fitted, kCoarse, kFreeSpaceReach / kCoarse);
+  if (static_cast<double>(fewest) > kFreeSpaceHolds * static_cast<double>(sample.size())) return fitted;
+  return best_on_grid(coarse, kFine, kFreeSpaceReach / kCoarse / kFine).first;
+}
 
 /// The contact moved `plane_offset` metres along its normal (Normals::plane_offset: onto the plane
 /// fitted to its neighbourhood), where mirror_contacts mirrors it from: the seen point's depth
@@ -294,7 +372,10 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
 /// a box's, a can's lid) weighs at its outline's middle instead. In 3-D the lines of a
 /// standing can's rim (leaning 45 degrees) meet the axis higher than its side's, and the
 /// silhouette's normals lean toward the camera, so that a point reflection puts a can's mirrored
-/// back millimetres off where the half turn puts it on the true surface.
+/// back millimetres off where the half turn puts it on the true surface. With the depth image
+/// (`depth_cell` > 0), the half turn's centre is then moved where the view's free space does not
+/// contradict it (free_space_centre): an oval's normal lines miss its axis, and a box seen at a
+/// grazing angle holds it off by millimetres.
 template <class Cloud>
 CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
                             std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),
@@ -367,6 +448,11 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
     out.symmetry.centre += u * u.dot(mean - out.symmetry.centre);  // the height does not matter: the view's
   }
   if (depth_cell > 0.0) out.depth = ViewDepth(points, viewpoint_root, view, depth_cell);
+  if (u.norm() > 0.0 && depth_cell > 0.0) {
+    Eigen::Vector3d along = view - view.dot(u) * u;
+    along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : u.unitOrthogonal();
+    out.symmetry.centre = free_space_centre(points, out.symmetry.centre, u, along, u.cross(along), out.depth, kFreeSpaceTolerance * depth_cell);
+  }
   return out;
 }
 
