@@ -209,6 +209,12 @@ int main(int argc, char** argv) {
       options.plan.hand_ik.screening_starts = 1;
       options.plan.hand_ik.screening_evaluations = 25;
     }
+    else if (!std::strncmp(argv[i], "--", 2)) {
+      // A removed flag (--hand-arm-rounds, --no-defer, --mirror-from-seen) or a typo would
+      // otherwise be taken for the data folder, and the run would quietly use the defaults.
+      std::fprintf(stderr, "unknown flag %s, or its value missing (the flags are listed at the top of eval_harness.cpp)\n", argv[i]);
+      return 2;
+    }
     else data_dir = argv[i];
   }
   // The generated corpus, with the hand chosen.

@@ -30,7 +30,8 @@ namespace trigrasp {
 struct ArmIkOptions {
   /// Metres and radians of reach. The arm places the hand: a palm a few millimetres from the
   /// planned pose moves the pads off their contacts by more than the hand IK's 1 mm, so a pose
-  /// the arm only nearly reaches goes to the planner's hand-arm rounds instead.
+  /// the arm only nearly reaches goes to the planner's joint hand-arm solve instead
+  /// (ArmStageOptions::joint_hand_arm).
   double position_tolerance = 0.002;
   double orientation_tolerance = 0.01;
   double orientation_weight = 0.04;     ///< m^2 per rad^2: (0.002 m / 0.01 rad)^2 weighs the two tolerances alike

@@ -138,10 +138,11 @@ inline std::size_t contradicted_mirrors(std::span<const Eigen::Vector3d> points,
 /// the silhouette's two sides onto each other, so a centre off to one side puts mirrors off the
 /// silhouette, and one too near the sensor puts them in front of its edges; one too far away
 /// lifts the mirrored top above the top's silhouette when the sensor looks down on it (as the
-/// iCub's eyes do), and is not contradicted when it looks level. The horizontal centres within kFreeSpaceReach of
-/// `fitted` (the fit of complete_view) are scored by contradicted_mirrors over at most
-/// kFreeSpaceSamples of `points`, on a coarse grid and then a fine one about the best; of those
-/// within kFreeSpaceSlack of the fewest contradictions, the one nearest `fitted` is kept, so a
+/// iCub's eyes do), and is not contradicted when it looks level. Horizontal centres on a square
+/// grid reaching kFreeSpaceReach along and across the view from `fitted` (the fit of
+/// complete_view) are scored by contradicted_mirrors over at most kFreeSpaceSamples of `points`
+/// (every k-th); of those within kFreeSpaceSlack of the grid's fewest contradictions, the one
+/// nearest `fitted` is kept, and a finer grid about it, one coarse step across, does the same, so a
 /// fit the view does not contradict stays where it is. When every centre leaves more than
 /// kFreeSpaceHolds of the points contradicted, no half turn holds (a cone lying on its side, a
 /// mug's handle, an irregular outline): the least contradicted centre says little about the

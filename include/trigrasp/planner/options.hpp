@@ -82,6 +82,8 @@ struct CompletionOptions {
   bool clearance_surface = true;
   /// Check each mirror against the view's depth image (ViewDepth): one more than voxel_leaf in
   /// front of the seen surface, or off the silhouette, is not the object's back and is left out.
+  /// The depth image also moves the half turn's axis where the view's free space does not
+  /// contradict it (free_space_centre): off, neither is done.
   bool check_mirrors = true;
   /// The mirrors are used only when at least this fraction of them is possible: below it the
   /// symmetry itself is wrong (a mug's handle, a lying banana).
@@ -139,7 +141,8 @@ struct ArmStageOptions {
   /// arm's closest approach (the palm then goes where the arm puts it).
   bool joint_hand_arm = true;
 
-  void validate() const { ik.validate(); }
+  /// `w`: how the error names the group (its own options are all valid; ArmIkOptions names itself).
+  void validate([[maybe_unused]] const char* w = "ArmStageOptions") const { ik.validate(); }
 };
 
 /// The pre-grasp and approach of the grasps the arm reaches (trigrasp/planner/approach.hpp): a
@@ -279,7 +282,7 @@ struct PlanOptions {
     completion.validate("PlanOptions::completion");
     search.validate(mu, "PlanOptions::search");
     hand_ik.validate();
-    arm.validate();
+    arm.validate("PlanOptions::arm");
     approach.validate("PlanOptions::approach");
     ranking.validate("PlanOptions::ranking");
     fallbacks.validate("PlanOptions::fallbacks");

@@ -327,7 +327,7 @@ class PlanRun {
     solve_listed(list);
   }
 
-  // Tasks differ in length (an unreachable palm pose costs extra rounds), so a shared queue in
+  // Tasks differ in length (an unreachable palm pose costs a joint hand-arm solve), so a shared queue in
   // task order keeps every worker busy; each task writes only its own record.
   void solve_listed(const std::vector<std::size_t>& list) {
     const SolveContext ctx{options_, clock_, completed_->ellipsoid, surface()};
