@@ -83,8 +83,14 @@ if(leftovers)
   set(failures "${failures}\ntemporary files left behind: ${leftovers}")
 endif()
 
-# 4. --json - writes only JSON to standard output.
-execute_process(COMMAND ${PLANNER} --json - RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
+# 4. --json - writes only JSON to standard output. A sanitized build runs several times slower: it
+# gets a longer budget, so that the plan finds its grasp before the deadline (as in
+# check_plan_output.cmake).
+set(budget)
+if(SANITIZE)
+  set(budget --budget 30)
+endif()
+execute_process(COMMAND ${PLANNER} --json - ${budget} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err TIMEOUT 120)
 string(JSON schema ERROR_VARIABLE json_error GET "${out}" schema)
 if(NOT rc EQUAL 0 OR json_error OR NOT schema STREQUAL "trigrasp-plan/3")
   set(failures "${failures}\n--json -: exit ${rc}, standard output is not the JSON (${json_error}):\n${out}")
