@@ -6,6 +6,8 @@
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
+#include "support/untimed.hpp"
+
 #include <doctest/doctest.h>
 
 using namespace trigrasp;
@@ -27,9 +29,7 @@ PlanOptions sphere_options() {
   o.mu = std::tan(0.8);
   // Generous: the pre-grasps come last in a plan, and a sanitizer build spends the default 1 s
   // before them (then none is planned, "the time budget ran out").
-  o.time_budget = 30.0;
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);
   return o;
 }
 

@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "plan_cli.hpp"
+#include "support/untimed.hpp"
 
 namespace fs = std::filesystem;
 using trigrasp::io::CloudFile;
@@ -446,9 +447,7 @@ TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads"
   o.threads = 1;
   // Outer bounds that are never reached, the IK's own per-triplet ones included: a sanitizer build
   // beside the busy threads below runs many times slower than the 1 s defaults allow.
-  o.time_budget = 600.0;
-  o.hand_ik.time_budget = 600.0;
-  o.arm.ik.time_budget = 600.0;
+  trigrasp::test::lift_deadlines(o);
   o.hand_ik.phalanx_clearance = true;  // the slowest IK: the one a 50 ms limit cut
   o.fallbacks.reserve_triplets_per_shape = 2;
   const trigrasp::PlanResult idle = trigrasp::plan(view.points, o);

@@ -6,6 +6,8 @@
 #include <trigrasp/pipeline.hpp>
 #include <trigrasp/sensor/single_view.hpp>
 
+#include "support/untimed.hpp"
+
 #include <doctest/doctest.h>
 
 #include <random>
@@ -45,9 +47,7 @@ TEST_CASE("native build: the planner plans on a sphere's single view and ranks i
   o.viewpoint = sensor::icub_eyes_looking_at(centre).position;
   o.mu = std::tan(0.8);
   o.search.triplets_per_shape = 3;  // several grasps, so the ranking sorts
-  o.time_budget = 30.0;
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);
   const PlanResult r = plan(view.points, o);
   REQUIRE(r.found());
   CHECK(r.grasps.size() > 1);

@@ -7,6 +7,8 @@
 #include <trigrasp/sensor/single_view.hpp>
 #include <trigrasp/wrench_space.hpp>
 
+#include "support/untimed.hpp"
+
 #include <doctest/doctest.h>
 
 #include <chrono>
@@ -78,9 +80,7 @@ PlanOptions options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
 // machine's speed (a sanitizer build runs several times slower than the 1 s default allows).
 PlanOptions untimed_options_for(const Scene& s, const Eigen::Vector3d& at = kObject) {
   PlanOptions o = options_for(s, at);
-  o.time_budget = 600.0;
-  o.hand_ik.time_budget = 600.0;
-  o.arm.ik.time_budget = 600.0;
+  test::lift_deadlines(o);
   return o;
 }
 
@@ -132,9 +132,7 @@ void for_each_round_view_with_clearance(F&& f) {
     for (const auto& place : places) {
       const Scene scene = cylinder ? cylinder_at(place) : sphere_at(place);
       PlanOptions o = options_for(scene, place);
-      o.time_budget = 30.0;  // no deadline may decide anything here
-      o.hand_ik.time_budget = 30.0;
-      o.arm.ik.time_budget = 30.0;
+      test::lift_deadlines(o);  // no deadline may decide anything here
       o.hand_ik.phalanx_clearance = true;  // "clear" measured from the completed surface
       f(scene, view_of(scene.shape, place), o);
     }
@@ -172,9 +170,7 @@ int fallback_leaves_clear_plans_unchanged(TurnOn turn_on, bool robust_too) {
     const Scene sphere = sphere_at(place);
     const auto sphere_view = view_of(sphere.shape, place);
     PlanOptions so = options_for(sphere, place);
-    so.time_budget = 30.0;
-    so.hand_ik.time_budget = 30.0;
-    so.arm.ik.time_budget = 30.0;
+    test::lift_deadlines(so);
     so.hand_ik.phalanx_clearance = true;
     so.fallbacks.turn_off();
     const PlanResult plain = plan(sphere_view.points, so);
@@ -237,9 +233,7 @@ TEST_CASE("plan: the same seed gives the same grasp, whatever the thread count, 
     }
     // No deadline may cut a run short here, nor the IK's own budgets: four such plans at once
     // under the sanitizers, beside other tests, take over a minute on two cores.
-    o.time_budget = 600.0;
-    o.hand_ik.time_budget = 600.0;
-    o.arm.ik.time_budget = 600.0;
+    test::lift_deadlines(o);
     o.threads = 1;
     const PlanResult one = plan(view.points, o);
     REQUIRE(one.found());
@@ -271,9 +265,7 @@ TEST_CASE("planner: made once, it gives what plan gives, cloud after cloud, on t
     PlanOptions o = options_for(scene);
     // No deadline may cut a run short here, nor the IK's own budgets: with the fallbacks, two
     // plans at once under the sanitizers, beside other tests, took over 30 s.
-    o.time_budget = 600.0;
-    o.hand_ik.time_budget = 600.0;
-    o.arm.ik.time_budget = 600.0;
+    test::lift_deadlines(o);
     options.push_back(o);
     expected.push_back(plan(views.back().points, o));  // a Planner made for the call
   }
@@ -389,9 +381,7 @@ TEST_CASE("plan: require_clear refuses the grasps that go into the object, and s
   PlanOptions o = options_for(sphere);
   o.search.triplets_per_shape = 2;
   o.fallbacks.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
-  o.time_budget = 30.0;  // generous: sanitizer builds are slow, and the verdicts must not hang on time
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);  // the two plans compared must not differ by where a deadline fell
   SUBCASE("the sphere's best grasp is clear: require_clear changes nothing") {
     const PlanResult free = plan(view.points, o);
     o.ranking.require_clear = true;
@@ -407,6 +397,8 @@ TEST_CASE("plan: require_clear refuses the grasps that go into the object, and s
     const PlanResult free = plan(view.points, o);
     o.ranking.require_clear = true;
     const PlanResult strict = plan(view.points, o);
+    REQUIRE_FALSE(free.deadline_hit);
+    REQUIRE_FALSE(strict.deadline_hit);
     REQUIRE(free.found());  // without require_clear the shallowest intruding grasp is returned
     CHECK_FALSE(free.best().clear);
     CHECK_FALSE(strict.found());
@@ -455,10 +447,8 @@ TEST_CASE("plan: degenerate clouds are a clear empty result, never a crash or a 
   for (int i = 0; i < 50; ++i) dirty.push_back(i % 2 ? Eigen::Vector3d(nan, 0, 0) : Eigen::Vector3d(0, inf, -inf));
   PlanOptions so = options_for(scene);
   // No deadline may decide the answer (a sanitizer build runs the IK ten times slower than its
-  // own per-triplet budgets assume): the whole plan, the hand IK and the arm IK get 30 s.
-  so.time_budget = 30.0;
-  so.hand_ik.time_budget = 30.0;
-  so.arm.ik.time_budget = 30.0;
+  // own per-triplet budgets assume).
+  test::lift_deadlines(so);
   const PlanResult clean = plan(view.points, so), with_bad = plan(dirty, so);
   CHECK(with_bad.cloud_points == dirty.size());
   CHECK(with_bad.finite_points == view.points.size());
@@ -586,9 +576,7 @@ TEST_CASE("plan with phalanx clearance: the grasps it counts clear stay out of t
       PlanOptions o = options_for(scene, place);
       o.hand_ik.phalanx_clearance = true;
       o.fallbacks.reserve_triplets_per_shape = 4;  // the robust triplets first (normal_error), a clear one among the reserve
-      o.time_budget = 30.0;  // no deadline may decide anything here (a sanitizer build is 10x slower)
-      o.hand_ik.time_budget = 30.0;
-      o.arm.ik.time_budget = 30.0;
+      test::lift_deadlines(o);  // no deadline may decide anything here (a sanitizer build is 10x slower)
       const PlanResult r = plan(view.points, o);
       for (const auto& g : r.grasps) {
         if (!g.usable() || g.intrusion > o.ranking.max_intrusion) continue;
@@ -656,9 +644,7 @@ TEST_CASE("plan with hidden_contacts: a box showing no two opposite faces is gra
   const auto view = view_of(box);
   PlanOptions o = options_for(scene);
   o.mu = 0.6;
-  o.time_budget = 30.0;
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);
   o.fallbacks.turn_off();
   const PlanResult seen_only = plan(view.points, o);
   REQUIRE_FALSE(seen_only.found());
@@ -714,9 +700,7 @@ TEST_CASE("plan, defaults: a box showing two faces grasped across it clear of th
   PlanOptions o = options_for(scene);
   o.mu = 0.7;
   o.seed = 42;
-  o.time_budget = 30.0;  // no deadline may decide anything here
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);  // no deadline may decide anything here
   const PlanResult r = plan(view_of(box).points, o);
   REQUIRE(r.found());
   const Grasp& g = r.best();
@@ -741,9 +725,7 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     CAPTURE(scene.name);
     const auto view = view_of(scene.shape);
     PlanOptions o = options_for(scene);
-    o.time_budget = 30.0;
-    o.hand_ik.time_budget = 30.0;
-    o.arm.ik.time_budget = 30.0;
+    test::lift_deadlines(o);
     o.ranking.max_intrusion = -1.0;
     o.fallbacks.turn_off();
     const PlanResult plain = plan(view.points, o);
@@ -801,9 +783,7 @@ TEST_CASE(
   o.front_end.pad_fit_tolerance.reset();  // every sampled point with a normal is a contact
   o.front_end.max_contact_curvature = 0.06;
   o.fallbacks.reserve_triplets_per_shape = 4;
-  o.time_budget = 30.0;  // no deadline may decide anything here
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);  // no deadline may decide anything here
 
   const VoxelSample sample = voxel_sample(view.points, o.front_end.voxel_leaf);
   std::map<PointIndex, bool> edge_of;
@@ -871,9 +851,7 @@ TEST_CASE("plan with max_contact_curvature: a view that is all edges is searched
   PlanOptions o = options_for(scene);
   o.fallbacks.hidden_contacts = true;
   o.ranking.max_intrusion = -1.0;
-  o.time_budget = 30.0;  // no deadline may decide anything here
-  o.hand_ik.time_budget = 30.0;
-  o.arm.ik.time_budget = 30.0;
+  test::lift_deadlines(o);  // no deadline may decide anything here
   const PlanResult plain = plan(view.points, o);
   o.front_end.max_contact_curvature = 0.0;
   const PlanResult edges = plan(view.points, o);
