@@ -627,6 +627,49 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
   CHECK_THROWS_AS(bad.validate(), std::invalid_argument);
 }
 
+// The soup can of the main example: the hand takes most of the first triplets nowhere clear of
+// the completed can, and the hidden back or the top gives a clear grasp. Solving those triplets
+// again without the clearance waits until the plan has no usable clear grasp.
+TEST_CASE("plan with phalanx clearance: a triplet the hand takes nowhere clear is solved without the clearance only when no usable grasp is clear") {
+  const auto view = sensor::default_object_view(1);
+  PlanOptions o;
+  o.viewpoint = sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+  test::lift_deadlines(o);
+  REQUIRE(o.hand_ik.phalanx_clearance);
+  const auto waiting = [](const Grasp& g) { return g.hand_ik_reason.find("not solved without that") != std::string::npos; };
+  const PlanResult with_clear = plan(view.points, o);
+  REQUIRE(with_clear.found());
+  REQUIRE(with_clear.best().clear);
+  std::vector<const Grasp*> waited;
+  for (const Grasp& g : with_clear.grasps) {
+    if (!waiting(g)) continue;
+    waited.push_back(&g);
+    CHECK_FALSE(g.hand_ik_success);
+    CHECK_FALSE(g.usable());
+  }
+  MESSAGE(waited.size() << " of " << with_clear.grasps.size() << " grasps not solved without the clearance");
+  CHECK(!waited.empty());
+
+  // Nothing counts as clear: every such triplet is solved without the clearance, and most then
+  // have a hand configuration (that intrudes).
+  o.ranking.max_intrusion = -1.0;
+  const PlanResult none_clear = plan(view.points, o);
+  REQUIRE(none_clear.found());
+  CHECK(std::none_of(none_clear.grasps.begin(), none_clear.grasps.end(), waiting));
+  std::size_t matched = 0, solved = 0;
+  for (const Grasp* w : waited) {
+    // The same seed searches the same first triplets: the ladder with nothing clear runs every rung.
+    const auto same = std::find_if(none_clear.grasps.begin(), none_clear.grasps.end(), [&](const Grasp& g) {
+      return g.cloud_indices == w->cloud_indices && g.hidden == w->hidden && g.manipulator == w->manipulator;
+    });
+    if (same == none_clear.grasps.end()) continue;
+    ++matched;
+    if (same->hand_ik_success) ++solved;
+  }
+  CHECK(matched == waited.size());
+  CHECK(2 * solved > matched);
+}
+
 // A box turned square to the camera shows only its front and its top: at mu = 0.6 no triplet on
 // faces at right angles is force closure. Completed by the half turn about the vertical, its
 // front stands for its back, and a grasp across the box is found, its hidden contact on the true

@@ -49,8 +49,9 @@ struct HandIkOptions {
   /// by their radii (not the capsules that end at a pad, which touch by design): outside the
   /// ellipsoid grown by the radius, or, when solve_all is given a SurfaceModel, at least a
   /// radius from that surface. Gradients in the finger joints by central differences of the
-  /// capsules. Off by default: the IK then fails on many triplets (the planner solves those
-  /// again without it) and takes longer (trigrasp_bench_pipeline --clearance).
+  /// capsules. Off by default in a bare HandIkOptions: the IK then fails on many triplets and
+  /// takes longer (trigrasp_bench_pipeline --clearance). The planner turns it on, and solves
+  /// those triplets again without it only when it finds no usable grasp that stays clear.
   bool phalanx_clearance = false;
 
   void validate() const {

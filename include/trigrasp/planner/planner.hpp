@@ -129,6 +129,7 @@ class PlanRun {
     groups_ = group_hands(manipulators_, options_.search.shapes);
     for (const HandGroup& g : groups_) objectives_.push_back(group_objective(g, options_, policies_.size_cost, policies_.shape_cost));
     climb_ladder();
+    solve_intruding();
     if (candidates_.empty()) return fail(result_, PlanStage::Search, no_triplet_reason(), clock_);
     return finish();
   }
@@ -324,12 +325,26 @@ class PlanRun {
     records_.resize(tasks_.size());
     std::vector<std::size_t> list(tasks_.size() - first);
     for (std::size_t i = 0; i < list.size(); ++i) list[i] = first + i;
-    solve_listed(list);
+    solve_listed(list, HandPass::Clear);
+  }
+
+  // When the ladder found no usable grasp clear of the object: the tasks whose hand took no
+  // clear configuration, solved again without the clearance, so that the plan still offers the
+  // shallowest grasp that intrudes (and require_clear's reason names it). With a clear one in hand
+  // they are not solved: they would rank after it.
+  void solve_intruding() {
+    const bool clear_usable =
+        std::any_of(records_.begin(), records_.end(), [](const TaskRecord& r) { return r.grasp && r.grasp->usable() && r.grasp->clear; });
+    if (clear_usable) return;
+    std::vector<std::size_t> list;
+    for (std::size_t task = 0; task < records_.size(); ++task)
+      if (records_[task].intruding_pending) list.push_back(task);
+    solve_listed(list, HandPass::Intruding);
   }
 
   // Tasks differ in length (an unreachable palm pose costs a joint hand-arm solve), so a shared queue in
   // task order keeps every worker busy; each task writes only its own record.
-  void solve_listed(const std::vector<std::size_t>& list) {
+  void solve_listed(const std::vector<std::size_t>& list, HandPass pass) {
     const SolveContext ctx{options_, clock_, completed_->ellipsoid, surface()};
     parallel_for_each_index(list.size(), resolve_threads(options_.threads), [&](std::size_t i) {
       const std::size_t task = list[i];
@@ -337,13 +352,14 @@ class PlanRun {
       if (left <= 0.0) return;
       const Task& t = tasks_[task];
       for_each_indexed(manipulators_, [&](auto m, const auto& man) {
-        if (m == t.manipulator) solve_task(man, std::get<decltype(m)::value>(hand_iks_), t, ctx, left, records_[task]);
+        if (m == t.manipulator) solve_task(man, std::get<decltype(m)::value>(hand_iks_), t, ctx, left, pass, records_[task]);
       });
     });
   }
 
   template <class M, class HandIkT>
-  void solve_task(const M& man, const HandIkT& hand_ik, const Task& t, const SolveContext& ctx, double left, TaskRecord& record) const {
+  void solve_task(const M& man, const HandIkT& hand_ik, const Task& t, const SolveContext& ctx, double left, HandPass pass,
+                  TaskRecord& record) const {
     const Candidate& cand = candidates_[t.candidate];
     const Triplet triplet = sets_->set_of(cand).triplet(cand.indices);
     Grasp g;
@@ -368,7 +384,7 @@ class PlanRun {
     g.manipulator_label = man.label;
     g.hand_name = man.hand.name();
     g.pad_radius = man.hand.fingertip_radius();
-    TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left);
+    TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left, pass);
   }
 
   // Of the time budget, kept for the pre-grasps: a few arm IK solves, some milliseconds each.

@@ -33,7 +33,15 @@ struct TaskRecord {
   std::optional<Grasp> grasp;
   double hand_seconds = 0.0, arm_seconds = 0.0;
   bool timed_out = false;  ///< the budget cut it short somewhere
+  /// With phalanx clearance, the hand found no configuration clear of the object; solving it
+  /// again without the clearance (a grasp that intrudes) waits until the plan has no usable clear
+  /// grasp, since one that intrudes would rank after it.
+  bool intruding_pending = false;
 };
+
+/// How a task solves the hand: with the phalanx clearance (when the options ask for it), the
+/// re-solve without it left to a later pass; or that later pass, without the clearance.
+enum class HandPass : std::uint8_t { Clear, Intruding };
 
 /// What every task of a plan shares, read only.
 struct SolveContext {
@@ -66,10 +74,13 @@ class TaskSolve {
       : man_(man), hand_ik_(hand_ik), triplet_(triplet), ctx_(ctx), record_(record) {}
 
   /// `left`: seconds of the plan left when the task began (the first hand IK's budget).
-  void run(Grasp g, double left) {
+  void run(Grasp g, double left, HandPass pass) {
     left_ = left;
-    record_.timed_out = false;
-    solve_hand(g);
+    solve_hand(g, pass);
+    record_.intruding_pending = pass == HandPass::Clear && !g.hand_ik_success && ctx_.options.hand_ik.phalanx_clearance;
+    if (record_.intruding_pending)
+      g.hand_ik_reason += " (with the phalanges clear of the object; not solved without that, as the plan found a usable clear"
+                          " grasp or ran out of time first)";
     if constexpr (HasArm<M>) {
       place_with_arm(g);
     } else {
@@ -115,18 +126,19 @@ class TaskSolve {
     if (cut) record_.timed_out = true;
   }
 
-  // The hand IK; with phalanx clearance, a triplet the hand cannot take clear of the object is
-  // solved again without it: a grasp that intrudes (and ranks after the clear ones) rather than none.
-  void solve_hand(Grasp& g) {
+  // The hand IK: with phalanx clearance on the first pass (when the options ask for it), without
+  // it on the intruding pass, for a triplet the first found no clear configuration of: a grasp
+  // that intrudes (and ranks after the clear ones) rather than none.
+  void solve_hand(Grasp& g, HandPass pass) {
     const auto th = Clock::now();
-    hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, std::min(ctx_.options.hand_ik.time_budget, left_), std::nullopt,
-                                         ctx_.surface, ctx_.options.support_plane);
-    const bool first_solve_cut = hand_solutions_.front().deadline_hit;
-    if (ctx_.options.hand_ik.phalanx_clearance && !hand_solutions_.front().success() && ctx_.clock.remaining() > 0.0)
-      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget(), std::nullopt, nullptr,
+    const double budget = std::min(ctx_.options.hand_ik.time_budget, left_);
+    if (pass == HandPass::Clear)
+      hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, budget, std::nullopt, ctx_.surface, ctx_.options.support_plane);
+    else
+      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget, std::nullopt, nullptr,
                                                                        ctx_.options.support_plane);
-    record_.hand_seconds = PlanClock::since(th);
-    note_time(first_solve_cut || hand_solutions_.front().deadline_hit);
+    record_.hand_seconds += PlanClock::since(th);
+    note_time(hand_solutions_.front().deadline_hit);
     take_hand(g, hand_solutions_.front());
   }
 
