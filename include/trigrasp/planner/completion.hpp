@@ -228,6 +228,13 @@ inline constexpr double kFlatTopSmoothing = 0.005;  ///< metres: neighbourhood o
 /// rectangle (a box's top all of it, a disc's pi/4).
 inline constexpr double kFlatTopRectangular = 0.9;
 
+/// The sensor's direction `view` made horizontal (unit, across the unit `up`), or some
+/// horizontal direction when the sensor looks straight along `up`.
+inline Eigen::Vector3d horizontal_direction(const Eigen::Vector3d& view, const Eigen::Vector3d& up) {
+  const Eigen::Vector3d along = view - view.dot(up) * up;
+  return along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
+}
+
 /// The k-th smallest of x (x reordered).
 inline double kth_smallest(std::vector<double>& x, std::size_t k) {
   std::nth_element(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(k), x.end());
@@ -317,8 +324,7 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
   for (std::size_t i = 0; i < points.size(); ++i) height[i] = points[i].dot(up);
   const double top = top_height(height);
   // Along the viewing direction (where the bias lies) and across it, both horizontal.
-  Eigen::Vector3d along = view - view.dot(up) * up;
-  along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
+  const Eigen::Vector3d along = horizontal_direction(view, up);
   const Eigen::Vector3d across = up.cross(along);
   std::vector<double> x_along, x_across, x_across_deeper;
   for (const auto& q : points) {
@@ -450,8 +456,7 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
   }
   if (depth_cell > 0.0) out.depth = ViewDepth(points, viewpoint_root, view, depth_cell);
   if (u.norm() > 0.0 && depth_cell > 0.0) {
-    Eigen::Vector3d along = view - view.dot(u) * u;
-    along = along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : u.unitOrthogonal();
+    const Eigen::Vector3d along = horizontal_direction(view, u);
     out.symmetry.centre = free_space_centre(points, out.symmetry.centre, u, along, u.cross(along), out.depth, kFreeSpaceTolerance * depth_cell);
   }
   return out;
