@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "plan_cli.hpp"
+#include "support/sanitized.hpp"
 #include "support/untimed.hpp"
 
 namespace fs = std::filesystem;
@@ -438,7 +439,9 @@ TEST_CASE("bad input 9: a slower machine gives the hand IK the same answer, sinc
   }
 }
 
-TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads") {
+// Skipped under the sanitizers: its subject is the machine's load, and there the plan beside
+// the busy threads took two minutes.
+TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads" * doctest::skip(trigrasp::test::kSanitized)) {
   // Counted effort limits, not timed ones: the hand IK used to stop each triplet at 50 ms of
   // wall clock, so that a loaded machine changed the answer with deadline_hit false.
   const auto view = trigrasp::sensor::default_object_view(1);
