@@ -128,8 +128,9 @@ class HandIk {
   /// their radius from it (its signed distance) instead of from the ellipsoid; the palm centre
   /// stays outside the ellipsoid either way.
   /// `table` (optional, same frame, unit normal up): the support plane the object stands on.
-  /// Every capsule of the hand is kept above it, its radius clear (ends and middles, but the
-  /// pad centres, which sit on the contacts): the IK lifts the hand rather than put it under.
+  /// Every capsule of the hand is kept above it, its radius clear (its ends, but the pad
+  /// centres, which sit on the contacts, and for those capsules their middles): the IK lifts the
+  /// hand rather than put it under.
   std::vector<Solution> solve_all(const Triplet& contacts, const Ellipsoid& object, double time_budget,
                                   const std::optional<Eigen::Isometry3d>& palm_start = std::nullopt,
                                   const SurfaceModel* surface = nullptr,
@@ -374,10 +375,14 @@ class HandIk {
         clearance_points_.push_back({k, along, caps[k].radius});
       }
     }
-    // Above the table: every capsule's ends and middle, each once, but the pad centres.
+    // Above the table: every capsule's ends, each once, but the pad centres. A segment's lowest
+    // point is one of its ends, so a middle adds nothing where both ends are kept: it is kept
+    // only for the capsules that end at a pad.
     std::vector<Eigen::Vector3d> seen;
     for (std::size_t k = 0; k < caps.size(); ++k) {
+      const bool pad_end = at_pad(caps[k].a) || at_pad(caps[k].b);
       for (double along : {0.0, 0.5, 1.0}) {
+        if (along == 0.5 && !pad_end) continue;
         const Eigen::Vector3d p = caps[k].a + along * (caps[k].b - caps[k].a);
         if (at_pad(p) || std::any_of(seen.begin(), seen.end(), [&](const Eigen::Vector3d& t) { return (t - p).norm() < 1e-6; })) continue;
         seen.push_back(p);
