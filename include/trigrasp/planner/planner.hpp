@@ -255,7 +255,7 @@ class PlanRun {
 
   void climb_ladder() {
     for (const Source& source : kLadder) {
-      if (clear_grasp_in_hand()) return;
+      if (clear_grasp_in_hand(true)) return;
       if (source.refines && candidates_.empty()) continue;
       if ((this->*source.produce)() > 0) solve_new();
     }
@@ -289,9 +289,11 @@ class PlanRun {
 
   // ---- solving -----------------------------------------------------------------------------
 
-  bool clear_grasp_in_hand() const {
-    return std::any_of(records_.begin(), records_.end(),
-                       [](const TaskRecord& r) { return r.grasp && r.grasp->usable() && r.grasp->clear && r.grasp->robust; });
+  // A usable grasp that stays clear of the object (and, with `robust_too`, is robust) among the solved tasks.
+  bool clear_grasp_in_hand(bool robust_too) const {
+    return std::any_of(records_.begin(), records_.end(), [&](const TaskRecord& r) {
+      return r.grasp && r.grasp->usable() && r.grasp->clear && (r.grasp->robust || !robust_too);
+    });
   }
 
   // With phalanx clearance (and CompletionOptions::clearance_surface), the phalanges keep clear
@@ -333,9 +335,7 @@ class PlanRun {
   // shallowest grasp that intrudes (and require_clear's reason names it). With a clear one in hand
   // they are not solved: they would rank after it.
   void solve_intruding() {
-    const bool clear_usable =
-        std::any_of(records_.begin(), records_.end(), [](const TaskRecord& r) { return r.grasp && r.grasp->usable() && r.grasp->clear; });
-    if (clear_usable) return;
+    if (clear_grasp_in_hand(false)) return;
     std::vector<std::size_t> list;
     for (std::size_t task = 0; task < records_.size(); ++task)
       if (records_[task].intruding_pending) list.push_back(task);

@@ -131,11 +131,11 @@ class TaskSolve {
   // that intrudes (and ranks after the clear ones) rather than none.
   void solve_hand(Grasp& g, HandPass pass) {
     const auto th = Clock::now();
-    const double budget = std::min(ctx_.options.hand_ik.time_budget, left_);
+    const double seconds = std::min(ctx_.options.hand_ik.time_budget, left_);
     if (pass == HandPass::Clear)
-      hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, budget, std::nullopt, ctx_.surface, ctx_.options.support_plane);
+      hand_solutions_ = hand_ik_.solve_all(triplet_, ctx_.object, seconds, std::nullopt, ctx_.surface, ctx_.options.support_plane);
     else
-      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, budget, std::nullopt, nullptr,
+      hand_solutions_ = hand_ik_.without_phalanx_clearance().solve_all(triplet_, ctx_.object, seconds, std::nullopt, nullptr,
                                                                        ctx_.options.support_plane);
     record_.hand_seconds += PlanClock::since(th);
     note_time(hand_solutions_.front().deadline_hit);
