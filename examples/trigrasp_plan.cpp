@@ -149,9 +149,9 @@ int main(int argc, char** argv) {
     if (input.empty()) {
       const auto view = sensor::default_object_view(1);
       for (const auto& p : view.points) cloud.push_back(p.cast<float>());
-      options.viewpoint = sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+      options.viewpoint = sensor::default_object_camera().position;
       if (!options.support_plane && !command.fit_table)
-        options.support_plane = Eigen::Hyperplane<double, 3>(Eigen::Vector3d::UnitZ(), 0.10);  // the table at z = -0.10 m
+        options.support_plane = Eigen::Hyperplane<double, 3>(Eigen::Vector3d::UnitZ(), -sensor::default_object().base.z());  // the table under the can
       title = "embedded default object: soup can 0.32 m in front of the iCub";
       std::fprintf(report,
                    "No cloud file given: planning on the embedded default object (a soup can, radius 34 mm,\n"

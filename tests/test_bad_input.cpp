@@ -412,7 +412,7 @@ struct SlowSolver {
 TEST_CASE("bad input 9: a slower machine gives the hand IK the same answer, since its default limits are counted") {
   const auto view = trigrasp::sensor::default_object_view(1);
   trigrasp::PlanOptions o;
-  o.viewpoint = trigrasp::sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+  o.viewpoint = trigrasp::sensor::default_object_camera().position;
   o.time_budget = 30.0;                // a busy machine must not cut the plan that gives the triplet
   std::vector<Eigen::Vector3f> cloud;  // as trigrasp-plan reads it
   for (const auto& p : view.points) cloud.push_back(p.cast<float>());
@@ -421,9 +421,11 @@ TEST_CASE("bad input 9: a slower machine gives the hand IK the same answer, sinc
   REQUIRE(planned.found());
   trigrasp::Triplet triplet;
   for (std::size_t f = 0; f < 3; ++f) triplet[f] = planned.grasps.front().contacts[f];
-  trigrasp::Ellipsoid object;
-  object.centre = Eigen::Vector3d(-0.32, 0.0, -0.049);
-  object.inverse_shape = Eigen::Vector3d(1 / (0.034 * 0.034), 1 / (0.034 * 0.034), 1 / (0.051 * 0.051)).asDiagonal();
+  const trigrasp::sensor::Cylinder can = trigrasp::sensor::default_object();
+  const double r = can.radius, half = 0.5 * can.height;
+  trigrasp::Ellipsoid object;  // the can's, upright
+  object.centre = can.base + half * can.axis;
+  object.inverse_shape = Eigen::Vector3d(1 / (r * r), 1 / (r * r), 1 / (half * half)).asDiagonal();
   const trigrasp::HandIkOptions defaults;
   const trigrasp::HandIk<trigrasp::IcubRightHand> fast;
   const trigrasp::HandIk<trigrasp::IcubRightHand, SlowSolver> slow;
@@ -446,7 +448,7 @@ TEST_CASE("bad input 9: the same seed gives the same grasps beside busy threads"
   // wall clock, so that a loaded machine changed the answer with deadline_hit false.
   const auto view = trigrasp::sensor::default_object_view(1);
   trigrasp::PlanOptions o;
-  o.viewpoint = trigrasp::sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+  o.viewpoint = trigrasp::sensor::default_object_camera().position;
   o.threads = 1;
   // Outer bounds that are never reached, the IK's own per-triplet ones included: a sanitizer build
   // beside the busy threads below runs many times slower than the 1 s defaults allow.

@@ -636,7 +636,7 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
 TEST_CASE("plan with phalanx clearance: a triplet the hand takes nowhere clear is solved without the clearance only when no usable grasp is clear") {
   const auto view = sensor::default_object_view(1);
   PlanOptions o;
-  o.viewpoint = sensor::icub_eyes_looking_at(Eigen::Vector3d(-0.32, 0.0, -0.049)).position;
+  o.viewpoint = sensor::default_object_camera().position;
   test::lift_deadlines(o);
   REQUIRE(o.hand_ik.phalanx_clearance);
   const auto waiting = [](const Grasp& g) { return g.hand_ik_reason.find("not solved without that") != std::string::npos; };

@@ -256,19 +256,31 @@ inline Camera icub_eyes_looking_at(const Eigen::Vector3d& target) {
   return Camera::looking_at(Eigen::Vector3d(-0.06, 0.0, 0.36), target);
 }
 
-/// The embedded default object: a soup can (radius 34 mm, height 102 mm, like YCB's 005)
-/// standing on a table at z = -0.10 m, 0.32 m in front of the iCub (root frame), seen from its
-/// eyes with the stereo-like noise of the shared views. The table is not included.
-inline View default_object_view(std::uint64_t seed = 1) {
+/// The embedded default object's can (radius 34 mm, height 102 mm, like YCB's 005) standing on
+/// a table at z = -0.10 m, 0.32 m in front of the iCub (root frame, metres).
+inline Cylinder default_object() {
   Cylinder can;
   can.base = Eigen::Vector3d(-0.32, 0.0, -0.10);
   can.axis = Eigen::Vector3d::UnitZ();
   can.radius = 0.034;
   can.height = 0.102;
+  return can;
+}
+
+/// The camera that sees the default object: the iCub's eyes looking at the can's centre. Its
+/// position is the viewpoint a plan of default_object_view() orients the normals toward.
+inline Camera default_object_camera() {
+  const Cylinder can = default_object();
+  return icub_eyes_looking_at(can.base + 0.5 * can.height * can.axis);
+}
+
+/// The embedded default object, seen from default_object_camera() with the stereo-like noise of
+/// the shared views. The table is not included.
+inline View default_object_view(std::uint64_t seed = 1) {
   NoiseModel noise;
   noise.disparity_sigma_px = 0.3;
   noise.max_incidence = 78.0 * std::numbers::pi / 180.0;
-  return render({can}, icub_eyes_looking_at(can.base + 0.5 * can.height * can.axis), noise, seed);
+  return render({default_object()}, default_object_camera(), noise, seed);
 }
 
 }  // namespace trigrasp::sensor
