@@ -83,3 +83,41 @@ TEST_CASE("surface model: the bounded signed distance keeps a sampled sphere's i
     CHECK(bounded <= std::max(sphere.signed_distance(c + r * u), r - 0.04) + 1e-12);
   }
 }
+
+// A wall thinner than the sampling, both faces sampled every 10 mm as the planner's voxel
+// contacts are: near one face, the nearest samples of the other face are closer than that face's
+// own, and their planes, facing the other way, must not pull a point outside into the wall.
+TEST_CASE("surface model: beside a 4 mm wall sampled every 10 mm on both faces, the signed distance is the distance to the near face") {
+  const double wall = 0.004, spacing = 0.01;
+  std::vector<Eigen::Vector3d> points, normals;
+  for (int i = -6; i <= 6; ++i)
+    for (int j = -6; j <= 6; ++j) {
+      const Eigen::Vector3d at(spacing * i, spacing * j, 0.0);
+      points.push_back(at + Eigen::Vector3d(0, 0, 0.5 * wall));  // the top face, facing up
+      normals.push_back(Eigen::Vector3d::UnitZ());
+      points.push_back(at - Eigen::Vector3d(0, 0, 0.5 * wall));  // the bottom face, facing down
+      normals.push_back(-Eigen::Vector3d::UnitZ());
+    }
+  const SurfaceModel plate(points, normals);
+  Rng rng(11);
+  double worst = 0.0, worst_gradient = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    const double side = k % 2 == 0 ? 1.0 : -1.0;
+    const double exact = 0.001 + 0.014 * rng.uniform();  // 1 to 15 mm out of either face
+    const Eigen::Vector3d x(0.03 * (2 * rng.uniform() - 1), 0.03 * (2 * rng.uniform() - 1), side * (0.5 * wall + exact));
+    Eigen::Vector3d g;
+    const double sd = plate.signed_distance(x, &g);
+    worst = std::max(worst, std::abs(sd - exact));
+    for (int a = 0; a < 3; ++a) {
+      Eigen::Vector3d xp = x, xm = x;
+      xp[a] += 1e-7;
+      xm[a] -= 1e-7;
+      worst_gradient = std::max(worst_gradient, std::abs((plate.signed_distance(xp) - plate.signed_distance(xm)) / 2e-7 - g[a]));
+    }
+  }
+  MESSAGE("thin wall: worst signed-distance error " << worst * 1e3 << " mm, worst gradient error " << worst_gradient);
+  CHECK(worst < 1e-4);  // the faces are planes: only the far face's planes could make an error
+  CHECK(worst_gradient < 1e-5);
+  // Inside the wall, halfway between the faces, it is inside.
+  CHECK(plate.signed_distance(Eigen::Vector3d(0.001, 0.002, 0.0)) < 0.0);
+}

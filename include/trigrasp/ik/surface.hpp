@@ -7,9 +7,12 @@
 // hidden side, completed by symmetry: pipeline.hpp's ViewSymmetry).
 //
 // The signed distance of x (metres, > 0 outside) is the Gaussian-weighted mean, over the k
-// samples nearest to x, of each sample's plane distance (x - p_i) . n_i; its gradient is exact
-// for that fixed set of neighbours (tested against central differences). Units: metres; frame:
-// whatever frame the samples are in (the planner's root frame).
+// samples nearest to x that face the same side as the nearest one, of each sample's plane
+// distance (x - p_i) . n_i; its gradient is exact for that fixed set of neighbours (tested
+// against central differences). A sample facing the other way (normals more than 120 degrees
+// apart) is the far side of a wall thinner than the sampling: a cup's wall, a handle. Averaged
+// in, its plane, a wall's thickness behind x, would put a point outside such a wall inside it.
+// Units: metres; frame: whatever frame the samples are in (the planner's root frame).
 #pragma once
 
 #include "../cloud/kdtree.hpp"
@@ -28,6 +31,9 @@ namespace trigrasp {
 class SurfaceModel {
  public:
   static constexpr std::size_t kMaxNeighbours = 32;
+  /// cos(120 degrees): a neighbour whose normal is farther than this from the nearest sample's
+  /// faces the other way, and is left out.
+  static constexpr double kOtherSide = -0.5;
 
   /// points and normals (outward, unit) pairwise; bandwidth (m): the weights' length scale;
   /// neighbours: how many samples each query averages.
@@ -83,10 +89,12 @@ class SurfaceModel {
     const double inv_h2 = 1.0 / (bandwidth_ * bandwidth_);
     // Weights relative to the nearest sample's, so that far queries do not underflow.
     const double d0 = (x - data_->points[near[0]]).squaredNorm();
+    const Eigen::Vector3d& facing = data_->normals[near[0]];
     double wsum = 0.0, num = 0.0;
     Eigen::Vector3d dw_sum = Eigen::Vector3d::Zero(), dnum = Eigen::Vector3d::Zero();
     for (std::size_t k = 0; k < found; ++k) {
       const std::size_t i = near[k];
+      if (data_->normals[i].dot(facing) < kOtherSide) continue;  // the far side of a thin wall
       const Eigen::Vector3d e = x - data_->points[i];
       const double w = std::exp(-(e.squaredNorm() - d0) * inv_h2);
       const double plane = e.dot(data_->normals[i]);
