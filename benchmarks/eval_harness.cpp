@@ -54,7 +54,7 @@
 // grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
 // CompletionOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
 // --pad-standoff:
-// HandIkOptions::pad_standoff (0 m; pads aimed that far off the contacts). --no-fallbacks:
+// HandIkOptions::pad_standoff (0.001 m in PlanOptions; pads aimed that far off the contacts). --no-fallbacks:
 // --reserve 0 --no-hidden --no-near-top (the first search's triplets only).
 //
 // --corpus [N]: the standard run. The generated corpus (trigrasp/eval/corpus.hpp): N objects

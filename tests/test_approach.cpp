@@ -201,8 +201,8 @@ TEST_CASE("support plane: a table across the approach blocks it, with the reason
 }
 
 TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm below the table, and without it some would") {
-  // The sphere cut by a table 2 cm below its centre (the rendered view does not know it).
-  const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(kCentre.z() - 0.02));
+  // The sphere cut by a table 1.5 cm below its centre (the rendered view does not know it).
+  const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(kCentre.z() - 0.015));
   const sensor::View& view = sphere_view();
   PlanOptions o = sphere_options();
   o.search.triplets_per_shape = 4;

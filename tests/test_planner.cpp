@@ -112,7 +112,7 @@ void check_grasp(const Grasp& g, const Hand& hand, const Arm& arm, const PlanOpt
   const auto tips = hand.fingertips(q);
   for (std::size_t f = 0; f < 3; ++f) {
     const Contact& c = g.contacts[static_cast<std::size_t>(g.contact_of_finger[f])];
-    CHECK((g.palm_in_root * tips[f].position - (c.position + hand.fingertip_radius() * c.normal)).norm() < 1e-3);
+    CHECK((g.palm_in_root * tips[f].position - (c.position + (hand.fingertip_radius() + o.hand_ik.pad_standoff) * c.normal)).norm() < 1e-3);
     CHECK((g.palm_in_root.linear() * tips[f].push).dot(c.normal) < 0.0);
   }
   const typename ArmIk<Arm>::Joints a = g.arm_joints;

@@ -62,7 +62,7 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
   const PlanResult r = plan(view.points, o);
   REQUIRE(r.found());
   const Json json = test::parse_json(io::to_json(r));
-  CHECK(json["schema"].string == "trigrasp-plan/3");
+  CHECK(json["schema"].string == "trigrasp-plan/4");
   CHECK(json["frame"].string == "icub_root");
   REQUIRE(json["support_plane"].size() == 4);
   for (int c = 0; c < 4; ++c) CHECK(json["support_plane"][c].number == doctest::Approx(o.support_plane->coeffs()[c]).epsilon(1e-9));
@@ -119,12 +119,15 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
     CHECK(jg["table_depth"].number == doctest::Approx(worst_below).epsilon(1e-6));
     CHECK(jg["above_table"].boolean == (worst_below <= o.ranking.max_intrusion));
 
-    // A pad centre lies pad_radius out from its contact, along the normal, to within the IK's error.
+    // A pad centre lies pad_radius + pad_standoff out from its contact, along the normal, to
+    // within the IK's error.
     CHECK(jg["pad_radius"].number == doctest::Approx(hand.fingertip_radius()));
+    CHECK(jg["pad_standoff"].number == doctest::Approx(o.hand_ik.pad_standoff));
+    const double aimed = jg["pad_radius"].number + jg["pad_standoff"].number;
     for (std::size_t f = 0; f < 3; ++f) {
       const Contact& c = g.contacts[static_cast<std::size_t>(g.contact_of_finger[f])];
       const Eigen::Vector3d pad = vec3(jg["pad_positions"][f]);
-      CHECK((pad - (c.position + jg["pad_radius"].number * c.normal)).norm() == doctest::Approx(g.position_error[f]).epsilon(1e-6));
+      CHECK((pad - (c.position + aimed * c.normal)).norm() == doctest::Approx(g.position_error[f]).epsilon(1e-6));
     }
   }
   CHECK(checked >= 1);

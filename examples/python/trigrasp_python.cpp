@@ -5,7 +5,7 @@
 //   result = trigrasp.plan(points, viewpoint=viewpoint, seed=1, front_end={"voxel_leaf": 0.01})
 //   if result["found"]: print(result["grasps"][0]["palm_pose"])
 //
-// plan() returns the JSON report (schema trigrasp-plan/3, include/trigrasp/report/json.hpp) as a
+// plan() returns the JSON report (schema trigrasp-plan/4, include/trigrasp/report/json.hpp) as a
 // dict: the same keys, the same values. Options go by PlanOptions' names: the scene and run ones
 // (mu, seed, time_budget, threads, root_frame, up, cloud_to_root as a 4 x 4 matrix) as keywords,
 // each stage's as a dict under its group's name (front_end, completion, search, hand_ik, arm,
@@ -185,7 +185,7 @@ PYBIND11_MODULE(trigrasp, m) {
   m.def("plan", &plan, py::arg("points"), py::kw_only(), py::arg("viewpoint") = py::none(), py::arg("support_plane") = py::none(),
         "Plans grasps on an (N, 3) float32 or float64 array (metres, the cloud frame), read in place. viewpoint: the sensor "
         "position (cloud frame). support_plane: (a, b, c, d), root frame, its normal up: the table no part of the hand may go below. Options by PlanOptions' names. Returns "
-        "the JSON report (schema trigrasp-plan/3) as a dict.");
+        "the JSON report (schema trigrasp-plan/4) as a dict.");
   m.def("read_cloud", &read_cloud, py::arg("path"),
         "Reads a PCD, PLY or XYZ file: (points as an (N, 3) float32 array of its finite points, viewpoint or None).");
 }

@@ -59,7 +59,7 @@ class PlanLikeTheCommandLine(unittest.TestCase):
     def test_the_same_report_as_the_command_line(self):
         result = plan(self.points, viewpoint=self.viewpoint, seed=3)
         cli = cli_json(VIEW, "--seed", "3")
-        self.assertEqual(result["schema"], "trigrasp-plan/3")
+        self.assertEqual(result["schema"], "trigrasp-plan/4")
         self.assertEqual(set(result.keys()), set(cli.keys()))
         self.assertGreater(len(result["grasps"]), 0)
         self.assertEqual(set(result["grasps"][0].keys()), set(cli["grasps"][0].keys()))

@@ -44,6 +44,7 @@ struct HandIkOptions {
   /// along the contact's normal, so the pad stops this short of the sensed surface. A margin for
   /// the sensor's noise and for hands whose last phalanx capsule is wider than the pad: the iCub's
   /// is 0.5 mm wider, so a pad exactly on the surface already puts that capsule 0.5 mm into it.
+  /// The planner's default is 1 mm (PlanOptions::hand_ik).
   double pad_standoff = 0.0;
   /// Keep the ends and midpoints of the phalanges' and the palm's capsules outside the object
   /// by their radii (not the capsules that end at a pad, which touch by design): outside the

@@ -255,10 +255,14 @@ struct PlanOptions {
   CandidateSearchOptions search{};
   /// The planner's hand IK keeps the palm and phalanges clear of the completed view
   /// (phalanx_clearance on; HandIkOptions alone leaves it off): on the corpus's tuning objects it
-  /// more than doubles the grasps that hold, for about 40% more time.
+  /// more than doubles the grasps that hold, for about 40% more time. Its pads are aimed 1 mm
+  /// short of the contacts (pad_standoff; 0 in HandIkOptions alone): a finger aimed short closes
+  /// the rest of the way, one aimed beyond the surface cannot get there, and a contact voxel's
+  /// point lies on or inside a convex surface and a sensor's noise is of that order.
   HandIkOptions hand_ik = [] {
     HandIkOptions o;
     o.phalanx_clearance = true;
+    o.pad_standoff = 0.001;
     return o;
   }();
   ArmStageOptions arm{};

@@ -384,6 +384,7 @@ class PlanRun {
     g.manipulator_label = man.label;
     g.hand_name = man.hand.name();
     g.pad_radius = man.hand.fingertip_radius();
+    g.pad_standoff = options_.hand_ik.pad_standoff;
     TaskSolve<M, HandIkT>(man, hand_ik, triplet, ctx, record).run(std::move(g), left, pass);
   }
 

@@ -84,7 +84,8 @@ struct Grasp {
   Eigen::Isometry3d palm_in_root = Eigen::Isometry3d::Identity();
   Eigen::VectorXd hand_joints, hand_kinematic_joints;  ///< radians: actuated, and after coupling
   std::vector<std::string> hand_joint_names;           ///< of hand_joints, the hand's own names
-  double pad_radius = 0.0;  ///< metres: a contact lies this far from its pad centre, along the normal
+  double pad_radius = 0.0;    ///< metres: the fingertip pad's radius
+  double pad_standoff = 0.0;  ///< metres: each pad centre was aimed pad_radius + pad_standoff out from its contact, along the normal
   std::array<int, 3> contact_of_finger{0, 1, 2};
   std::array<Eigen::Vector3d, 3> pad_positions{};      ///< fingertip pad centres, root frame
   std::array<double, 3> position_error{};              ///< metres, pad centre to target

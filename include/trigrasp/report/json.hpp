@@ -1,16 +1,16 @@
 // trigrasp: three-finger precision grasps on single-view point clouds.
 // SPDX-License-Identifier: BSD-3-Clause
 //
-// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/3", every length in metres and
+// A PlanResult as JSON (no dependency). Schema "trigrasp-plan/4", every length in metres and
 // every angle in radians, every pose and point in the root frame, named by "frame". A pose is
 // {"position": [x,y,z], "quaternion_wxyz": [w,x,y,z], "quaternion_xyzw": [x,y,z,w]} (the two
 // orders of one unit quaternion: Eigen's and the ROS/tf2 one). Version 2 added "frame",
 // "hand_joint_names", "arm_joint_names", "pad_radius", "quaternion_xyzw", "reached_palm_pose"
 // "hand_capsules", "approach_blocked" and "pre_grasp"; version 3 added "support_plane",
-// "table_depth" and "above_table" (a grasp and each capsule), "arm_capsules" and "path_table_depth". Every
-// earlier key is unchanged.
+// "table_depth" and "above_table" (a grasp and each capsule), "arm_capsules" and "path_table_depth";
+// version 4 added "pad_standoff". Every earlier key is unchanged.
 // {
-//   "schema": "trigrasp-plan/3", "frame": string,
+//   "schema": "trigrasp-plan/4", "frame": string,
 //   "support_plane": [a,b,c,d]|null (a x + b y + c z + d = 0, (a,b,c) the unit upward normal), "found": bool, "reason": string, "failed_stage": string,
 //   "cloud": {"points", "thinning_step", "finite_points", "sampled_points", "contacts",
 //             "pad_misfits" (sampled points refused: a pad resting there would go into the cloud),
@@ -29,8 +29,8 @@
 //     "palm_pose": pose (the hand IK's palm), "reached_palm_pose": pose (where "arm_joints" put
 //                  it; the same without an arm),
 //     "hand_joints": [num...], "hand_joint_names": [string...] (one per hand joint),
-//     "hand_kinematic_joints": [num...], "pad_radius": num (a contact lies this far from its pad
-//                  centre, along its normal),
+//     "hand_kinematic_joints": [num...], "pad_radius": num, "pad_standoff": num (each pad centre is
+//                  aimed pad_radius + pad_standoff out from its contact, along the normal),
 //     "finger_contacts": [int] x3,      // contact index touched by thumb/index/middle (finger 0..2)
 //     "pad_positions": [[x,y,z]] x3, "position_errors": [num] x3, "force_normal_angles": [num] x3,
 //     "hand_ik_success": bool, "hand_ik_reason": string,
@@ -168,7 +168,7 @@ inline std::string to_json(const PlanResult& r) {
   using detail::json_string;
   using detail::json_vector;
   std::ostringstream o;
-  o << "{\n  \"schema\": \"trigrasp-plan/3\",\n  \"frame\": " << json_string(r.frame)
+  o << "{\n  \"schema\": \"trigrasp-plan/4\",\n  \"frame\": " << json_string(r.frame)
     << ",\n  \"support_plane\": " << (r.support_plane ? json_vector(*r.support_plane) : std::string("null")) << ",\n  \"found\": " << (r.found() ? "true" : "false")
     << ",\n  \"reason\": " << json_string(r.reason)
     << ",\n  \"failed_stage\": " << json_string(to_string(r.failed_stage))
@@ -196,7 +196,7 @@ inline std::string to_json(const PlanResult& r) {
       << ", \"quality\": " << (g.quality ? json_number(*g.quality) : std::string("null")) << ",\n     \"palm_pose\": "
       << detail::json_pose(g.palm_in_root) << ",\n     \"reached_palm_pose\": " << detail::json_pose(g.reached_palm_in_root)
       << ",\n     \"hand_joints\": " << json_vector(g.hand_joints) << ", \"hand_joint_names\": " << detail::json_strings(g.hand_joint_names)
-      << ",\n     \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ", \"pad_radius\": " << json_number(g.pad_radius)
+      << ",\n     \"hand_kinematic_joints\": " << json_vector(g.hand_kinematic_joints) << ", \"pad_radius\": " << json_number(g.pad_radius) << ", \"pad_standoff\": " << json_number(g.pad_standoff)
       << ",\n     \"finger_contacts\": " << json_vector(g.contact_of_finger)
       << ", \"pad_positions\": [" << json_vector(g.pad_positions[0]) << "," << json_vector(g.pad_positions[1]) << "," << json_vector(g.pad_positions[2])
       << "],\n     \"position_errors\": " << json_vector(g.position_error) << ", \"force_normal_angles\": " << json_vector(g.force_normal_angle)
