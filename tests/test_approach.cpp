@@ -201,7 +201,9 @@ TEST_CASE("support plane: a table across the approach blocks it, with the reason
 }
 
 TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm below the table, and without it some would") {
-  // The sphere cut by a table 1.5 cm below its centre (the rendered view does not know it).
+  // The sphere cut by a table 1.5 cm below its centre (the rendered view does not know it): high
+  // enough that a plan without the table puts a grasp under it (with the pads aimed 1 mm short,
+  // none went under a table 2 cm below).
   const Eigen::Hyperplane<double, 3> table(Eigen::Vector3d::UnitZ(), -(kCentre.z() - 0.015));
   const sensor::View& view = sphere_view();
   PlanOptions o = sphere_options();

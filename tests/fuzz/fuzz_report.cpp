@@ -327,6 +327,7 @@ trigrasp::Grasp any_grasp(FuzzedDataProvider& in) {
   for (int k = in.ConsumeIntegralInRange<int>(0, 3); k > 0; --k) g.hand_joint_names.push_back(in.ConsumeRandomLengthString(20));
   for (int k = in.ConsumeIntegralInRange<int>(0, 3); k > 0; --k) g.arm_joint_names.push_back(in.ConsumeRandomLengthString(20));
   g.pad_radius = any_double(in);
+  g.pad_standoff = any_double(in);
   g.reached_palm_in_root.translation() = any_vector(in);
   for (int k = in.ConsumeIntegralInRange<int>(0, 4); k > 0; --k) g.hand_capsules.push_back(any_capsule(in));
   g.pre_grasp.planned = in.ConsumeBool();

@@ -195,7 +195,7 @@ struct JudgeOptions {
 struct Judgement {
   bool pads_on_surface = false, no_penetration = false, force_closure = false, joint_limits = false, arm_reaches = false,
        not_singular = false;
-  std::array<double, 3> pad_gap{};          ///< metres: pad centre to surface, less the fingertip radius
+  std::array<double, 3> pad_gap{};          ///< metres: pad centre to surface, less the fingertip radius (a pad aimed short by Grasp::pad_standoff shows it here)
   std::array<Contact, 3> actual_contacts{};  ///< the mesh points nearest the pads, with the contact normals there
   double worst_penetration = 0.0;           ///< metres, of any capsule
   std::string deepest_part;                 ///< the capsule that went deepest

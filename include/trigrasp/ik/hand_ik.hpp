@@ -5,8 +5,8 @@
 // normals, in any frame: the object frame, usually the robot's root frame) and the object's
 // ellipsoid in the same frame, find the palm pose and the actuated finger joints so that
 //   - each fingertip pad centre lies within `position_tolerance` of its target, the contact moved
-//     out by the fingertip radius along the normal (the pad touches the surface; its centre does
-//     not sink into it),
+//     out by the fingertip radius plus `pad_standoff` along the normal (the pad touches the
+//     surface, or stops that short of it; its centre does not sink into it),
 //   - the palm centre lies outside the ellipsoid grown by the palm capsule's radius (so the
 //     palm surface stays outside the ellipsoid),
 //   - the joints respect their limits,

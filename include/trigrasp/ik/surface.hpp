@@ -12,6 +12,9 @@
 // against central differences). A sample facing the other way (normals more than 120 degrees
 // apart) is the far side of a wall thinner than the sampling: a cup's wall, a handle. Averaged
 // in, its plane, a wall's thickness behind x, would put a point outside such a wall inside it.
+// Where the nearest sample changes to one facing another way the kept set changes, and the
+// distance may jump; and where the far face's samples lie nearer than the near face's (the two
+// faces sampled out of step), the far face decides and a point just outside comes out inside.
 // Units: metres; frame: whatever frame the samples are in (the planner's root frame).
 #pragma once
 
