@@ -20,8 +20,10 @@ macro(run_plan expected_rc json_file)
   file(READ ${json_file} json)
 endmacro()
 
-# The README's example: a free-floating Robotiq, the views' table.
-run_plan(0 ${WORK}/robotiq.json ${view} --table 0 0 1 0.10 ${robotiq})
+# The README's example: a free-floating Robotiq, the views' table. A budget that never cuts the
+# plan: what is checked is the URDF hand's output, and under the sanitizers the 1 s default ran
+# out before the plan reached a grasp.
+run_plan(0 ${WORK}/robotiq.json ${view} --table 0 0 1 0.10 ${robotiq} --budget 30)
 string(JSON hand GET "${json}" grasps 0 hand)
 string(JSON names LENGTH "${json}" grasps 0 hand_joint_names)
 string(JSON joints LENGTH "${json}" grasps 0 hand_joints)
