@@ -4,33 +4,52 @@
 
 #include <doctest/doctest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
 #include "support/surfaces.hpp"
 
 using namespace trigrasp;
 using test::sampled_sphere;
 
-TEST_CASE("surface model: signed distance of a sampled sphere against the exact one, gradient against central differences") {
-  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
-  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);  // about 2.6 mm between samples
-  Rng rng(5);
-  double worst = 0.0, worst_gradient = 0.0;
+namespace {
+struct WorstErrors {
+  double distance = 0.0, gradient = 0.0;  // metres; gradient: against central differences
+};
+// Over 200 points drawn by `draw(rng, k)` (a point and its exact signed distance, metres), the
+// worst error of `model`'s signed distance and of its gradient.
+template <class Draw>
+WorstErrors worst_errors(const SurfaceModel& model, Rng& rng, Draw draw) {
+  WorstErrors worst;
   for (int k = 0; k < 200; ++k) {
-    const Eigen::Vector3d u = Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal()).normalized();
-    const double exact = -0.01 + 0.03 * rng.uniform();  // 10 mm inside to 20 mm outside
-    const Eigen::Vector3d x = c + (0.04 + exact) * u;
+    const auto [x, exact] = draw(rng, k);
     Eigen::Vector3d g;
-    const double sd = sphere.signed_distance(x, &g);
-    worst = std::max(worst, std::abs(sd - exact));
+    const double sd = model.signed_distance(x, &g);
+    worst.distance = std::max(worst.distance, std::abs(sd - exact));
     for (int a = 0; a < 3; ++a) {
       Eigen::Vector3d xp = x, xm = x;
       xp[a] += 1e-7;
       xm[a] -= 1e-7;
-      worst_gradient = std::max(worst_gradient, std::abs((sphere.signed_distance(xp) - sphere.signed_distance(xm)) / 2e-7 - g[a]));
+      worst.gradient = std::max(worst.gradient, std::abs((model.signed_distance(xp) - model.signed_distance(xm)) / 2e-7 - g[a]));
     }
   }
-  MESSAGE("sampled sphere: worst signed-distance error " << worst * 1e3 << " mm, worst gradient error " << worst_gradient);
-  CHECK(worst < 3e-4);
-  CHECK(worst_gradient < 1e-5);
+  return worst;
+}
+}  // namespace
+
+TEST_CASE("surface model: signed distance of a sampled sphere against the exact one, gradient against central differences") {
+  const Eigen::Vector3d c(-0.3, 0.0, 0.0);
+  const SurfaceModel sphere = sampled_sphere(c, 0.04, 3000);  // about 2.6 mm between samples
+  Rng rng(5);
+  const WorstErrors worst = worst_errors(sphere, rng, [&](Rng& r, int) {
+    const Eigen::Vector3d u = Eigen::Vector3d(r.normal(), r.normal(), r.normal()).normalized();
+    const double exact = -0.01 + 0.03 * r.uniform();  // 10 mm inside to 20 mm outside
+    return std::pair<Eigen::Vector3d, double>(c + (0.04 + exact) * u, exact);
+  });
+  MESSAGE("sampled sphere: worst signed-distance error " << worst.distance * 1e3 << " mm, worst gradient error " << worst.gradient);
+  CHECK(worst.distance < 3e-4);
+  CHECK(worst.gradient < 1e-5);
   // Bad input.
   const std::vector<Eigen::Vector3d> one{Eigen::Vector3d::Zero()};
   CHECK_THROWS_AS(SurfaceModel({}, {}), std::invalid_argument);
@@ -100,24 +119,15 @@ TEST_CASE("surface model: beside a 4 mm wall sampled every 10 mm on both faces, 
     }
   const SurfaceModel plate(points, normals);
   Rng rng(11);
-  double worst = 0.0, worst_gradient = 0.0;
-  for (int k = 0; k < 200; ++k) {
+  const WorstErrors worst = worst_errors(plate, rng, [&](Rng& r, int k) {
     const double side = k % 2 == 0 ? 1.0 : -1.0;
-    const double exact = 0.001 + 0.014 * rng.uniform();  // 1 to 15 mm out of either face
-    const Eigen::Vector3d x(0.03 * (2 * rng.uniform() - 1), 0.03 * (2 * rng.uniform() - 1), side * (0.5 * wall + exact));
-    Eigen::Vector3d g;
-    const double sd = plate.signed_distance(x, &g);
-    worst = std::max(worst, std::abs(sd - exact));
-    for (int a = 0; a < 3; ++a) {
-      Eigen::Vector3d xp = x, xm = x;
-      xp[a] += 1e-7;
-      xm[a] -= 1e-7;
-      worst_gradient = std::max(worst_gradient, std::abs((plate.signed_distance(xp) - plate.signed_distance(xm)) / 2e-7 - g[a]));
-    }
-  }
-  MESSAGE("thin wall: worst signed-distance error " << worst * 1e3 << " mm, worst gradient error " << worst_gradient);
-  CHECK(worst < 1e-4);  // the faces are planes: only the far face's planes could make an error
-  CHECK(worst_gradient < 1e-5);
+    const double exact = 0.001 + 0.014 * r.uniform();  // 1 to 15 mm out of either face
+    const Eigen::Vector3d x(0.03 * (2 * r.uniform() - 1), 0.03 * (2 * r.uniform() - 1), side * (0.5 * wall + exact));
+    return std::pair<Eigen::Vector3d, double>(x, exact);
+  });
+  MESSAGE("thin wall: worst signed-distance error " << worst.distance * 1e3 << " mm, worst gradient error " << worst.gradient);
+  CHECK(worst.distance < 1e-4);  // the faces are planes: only the far face's planes could make an error
+  CHECK(worst.gradient < 1e-5);
   // Inside the wall, halfway between the faces, it is inside.
   CHECK(plate.signed_distance(Eigen::Vector3d(0.001, 0.002, 0.0)) < 0.0);
 }
