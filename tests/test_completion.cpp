@@ -38,6 +38,44 @@ ViewContacts view_contacts_and_offsets(const sensor::View& view, const sensor::C
 std::vector<Contact> view_contacts(const sensor::View& view, const sensor::Camera& camera) {
   return view_contacts_and_offsets(view, camera).contacts;
 }
+
+// A mesh (centred on the origin, z up) placed at `centre` turned by `heading` about the vertical,
+// seen by the iCub's eyes with the shared views' noise: the truth, the view and its completion.
+struct SeenSolid {
+  io::TriangleMesh world;
+  sensor::Camera camera;
+  sensor::View view;
+  ContactSet contacts;
+  std::vector<double> offsets;
+  detail::CompletedView completed;
+};
+SeenSolid see_solid(const io::TriangleMesh& mesh, const Eigen::Vector3d& centre, double heading) {
+  SeenSolid out;
+  const Eigen::Isometry3d placed = Eigen::Translation3d(centre) * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ());
+  out.world = mesh;
+  for (auto& v : out.world.vertices) v = placed * v;
+  out.camera = sensor::icub_eyes_looking_at(centre);
+  sensor::NoiseModel noise;
+  noise.disparity_sigma_px = 0.3;  // as in the shared views
+  out.view = sensor::render_mesh(out.world.vertices, out.world.triangles, Eigen::Isometry3d::Identity(), out.camera, noise, 3);
+  if (out.view.points.size() < 3) return out;
+  ViewContacts seen = view_contacts_and_offsets(out.view, out.camera);
+  out.contacts = ContactSet(seen.contacts);
+  out.offsets = std::move(seen.plane_offset);
+  out.completed = detail::complete_view(out.view.points, Eigen::Isometry3d::Identity(), out.camera.position,
+                                        std::span<const Contact>(out.contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.005);
+  return out;
+}
+
+// An L-shaped prism 80 mm tall (no symmetry), centred on the origin.
+io::TriangleMesh l_prism() {
+  io::TriangleMesh m = eval::detail::extrude(
+      {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.06, 0.0), Eigen::Vector2d(0.06, 0.022), Eigen::Vector2d(0.022, 0.022),
+       Eigen::Vector2d(0.022, 0.05), Eigen::Vector2d(0.0, 0.05)},
+      0.08);
+  for (auto& v : m.vertices) v -= Eigen::Vector3d(0.03, 0.025, 0.04);
+  return m;
+}
 }  // namespace
 
 TEST_CASE("the object ellipsoid completes a single view of a sphere by symmetry") {
@@ -331,22 +369,15 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
   struct Solid {
     const char* name;
     io::TriangleMesh mesh;  // centred on the origin, z up
-    bool symmetric;
   };
-  io::TriangleMesh l_prism = eval::detail::extrude(
-      {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.06, 0.0), Eigen::Vector2d(0.06, 0.022), Eigen::Vector2d(0.022, 0.022),
-       Eigen::Vector2d(0.022, 0.05), Eigen::Vector2d(0.0, 0.05)},
-      0.08);
-  for (auto& v : l_prism.vertices) v -= Eigen::Vector3d(0.03, 0.025, 0.04);
-  const std::vector<Solid> solids{{"box", eval::detail::superquadric(0.022, 0.032, 0.04, 0.1, 0.1), true},
-                                  {"cylinder", eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0), true},
-                                  {"elliptic cylinder", eval::detail::superquadric(0.02, 0.036, 0.05, 0.1, 1.0), true},
-                                  {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0), true},
-                                  {"L-shaped prism", l_prism, false}};
+  // The L has no symmetry: its walls are placed by its top's outline, the others' by the
+  // outline (box, cylinders) or the half turn (sphere).
+  const std::vector<Solid> solids{{"box", eval::detail::superquadric(0.022, 0.032, 0.04, 0.1, 0.1)},
+                                  {"cylinder", eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0)},
+                                  {"elliptic cylinder", eval::detail::superquadric(0.02, 0.036, 0.05, 0.1, 1.0)},
+                                  {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0)},
+                                  {"L-shaped prism", l_prism()}};
   const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
-  const sensor::Camera camera = sensor::icub_eyes_looking_at(centre);
-  sensor::NoiseModel noise;
-  noise.disparity_sigma_px = 0.3;  // as in the shared views
   CompletionOptions options;
   options.mirror_outset = 0.0;
   for (const Solid& solid : solids) {
@@ -354,24 +385,10 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
       const std::string name = solid.name;
       CAPTURE(name);
       CAPTURE(heading);
-      const Eigen::Isometry3d placed = Eigen::Translation3d(centre) * Eigen::AngleAxisd(heading, Eigen::Vector3d::UnitZ());
-      io::TriangleMesh world = solid.mesh;
-      for (auto& v : world.vertices) v = placed * v;
-      const eval::MeshDistance truth(world.vertices, world.triangles);
-      const sensor::View view = sensor::render_mesh(world.vertices, world.triangles, Eigen::Isometry3d::Identity(), camera, noise, 3);
-      REQUIRE(view.points.size() > 500);
-      const KdTree tree(view.points);
-      const auto sample = voxel_sample(view.points, 0.01);
-      NormalOptions no;
-      no.viewpoint = camera.position;
-      const auto normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
-      const ContactSet contacts = ContactSet::from_sample(view.points, sample, normals);
-      std::vector<double> offsets;
-      for (std::size_t k = 0; k < normals.size(); ++k)
-        if (normals.valid(k)) offsets.push_back(normals.plane_offset[k]);
-      const detail::CompletedView c = detail::complete_view(view.points, Eigen::Isometry3d::Identity(), camera.position,
-                                                            std::span<const Contact>(contacts.contacts()), Eigen::Vector3d::UnitZ(), 0.005);
-      const detail::HiddenSide hidden = detail::mirror_contacts(contacts, offsets, c, options, 0.01);
+      const SeenSolid seen = see_solid(solid.mesh, centre, heading);
+      REQUIRE(seen.view.points.size() > 500);
+      const eval::MeshDistance truth(seen.world.vertices, seen.world.triangles);
+      const detail::HiddenSide hidden = detail::mirror_contacts(seen.contacts, seen.offsets, seen.completed, options, 0.01);
       std::vector<double> error;
       for (std::size_t k = 0; k < hidden.mirrors.size(); ++k)
         if (hidden.possible[k]) error.push_back(truth.nearest(hidden.mirrors[k].position).distance);
@@ -385,12 +402,76 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
       }
       MESSAGE(std::string(solid.name) << " at " << heading << " rad: " << kept << " of " << hidden.mirrors.size() << " mirrors kept"
                                      << std::string(hidden.trusted ? "" : " (too few: the symmetry is not trusted)")
-                                     << ", off the true surface by "
-                         << median * 1e3 << " mm (median), " << p90 * 1e3 << " mm (90th percentile)");
-      if (!solid.symmetric) continue;
+                                     << std::string(seen.completed.outline.empty() ? "" : ", walls under the top's outline")
+                                     << ", off the true surface by " << median * 1e3 << " mm (median), " << p90 * 1e3
+                                     << " mm (90th percentile)");
       CHECK(hidden.trusted);
       CHECK(median < 0.003);
       CHECK(p90 < 0.008);
+    }
+  }
+}
+
+// The prism's completion on its own: each seen wall's hidden opposite, where its horizontal line
+// into the object leaves the top's outline, against the true surface and its normal; and the
+// solids whose walls do not stand under their top's edge, which the half turn completes instead.
+TEST_CASE("TopOutline: a prism's hidden walls lie under its top's outline, and a frustum, a bowl or a sphere is not taken for a prism") {
+  const Eigen::Vector3d centre(-0.3, 0.02, -0.05);
+  auto centred = [](io::TriangleMesh m, double height) {
+    for (auto& v : m.vertices) v.z() -= 0.5 * height;
+    return m;
+  };
+  // A T-shaped extrusion 30 mm tall, lying flat: no half turn maps it onto itself.
+  const io::TriangleMesh flat_t = centred(eval::detail::extrude({Eigen::Vector2d(-0.012, -0.04), Eigen::Vector2d(0.012, -0.04),
+                                                                Eigen::Vector2d(0.012, 0.015), Eigen::Vector2d(0.045, 0.015),
+                                                                Eigen::Vector2d(0.045, 0.04), Eigen::Vector2d(-0.045, 0.04),
+                                                                Eigen::Vector2d(-0.045, 0.015), Eigen::Vector2d(-0.012, 0.015)},
+                                                               0.03),
+                                          0.03);
+  for (const auto& [name, mesh] : {std::pair{"L-shaped prism", l_prism()}, std::pair{"flat T", flat_t}}) {
+    for (const double heading : {0.3, 1.2, 2.1, 3.0, 4.4}) {
+      CAPTURE(name);
+      CAPTURE(heading);
+      const SeenSolid seen = see_solid(mesh, centre, heading);
+      REQUIRE_FALSE(seen.completed.outline.empty());
+      const eval::MeshDistance truth(seen.world.vertices, seen.world.triangles);
+      std::vector<double> error, turn;
+      for (std::size_t k = 0; k < seen.contacts.size(); ++k) {
+        const auto across = seen.completed.outline.opposite(detail::on_fitted_plane(seen.contacts[k], seen.offsets[k]));
+        if (!across) continue;
+        const auto near = truth.nearest(across->position);
+        error.push_back(near.distance);
+        turn.push_back(std::acos(std::clamp(near.normal.dot(across->normal), -1.0, 1.0)));
+        CHECK(std::abs(across->normal.z()) < 1e-9);  // a wall: horizontal
+      }
+      REQUIRE(error.size() > 20);
+      std::sort(error.begin(), error.end());
+      std::sort(turn.begin(), turn.end());
+      const double median = error[error.size() / 2], p90 = error[error.size() * 9 / 10];
+      MESSAGE(std::string(name) << " at " << heading << " rad: " << error.size() << " walls placed, off the true surface by " << median * 1e3
+                   << " mm (median), " << p90 * 1e3 << " mm (90th percentile); normals off by " << turn[turn.size() / 2] * 180 / std::numbers::pi
+                   << " degrees (median)");
+      CHECK(median < 0.0015);
+      CHECK(p90 < 0.004);
+      CHECK(turn[turn.size() / 2] < 0.2);
+    }
+  }
+  // Walls that do not stand under the top's edge: a frustum narrowing upward (its walls outside
+  // the top), one widening upward (its top reaches beyond its walls), a bowl (its inside seen
+  // under the rim) and a sphere (no flat top).
+  const std::vector<std::pair<const char*, io::TriangleMesh>> not_prisms{
+      {"frustum", centred(eval::detail::revolve({{0.0, 0.0}, {0.045, 0.0}, {0.02, 0.08}, {0.0, 0.08}}, 64), 0.08)},
+      {"inverted frustum", centred(eval::detail::revolve({{0.0, 0.0}, {0.025, 0.0}, {0.045, 0.08}, {0.0, 0.08}}, 64), 0.08)},
+      {"bowl", centred(eval::detail::revolve({{0.0, 0.0}, {0.04, 0.0}, {0.05, 0.05}, {0.045, 0.05}, {0.035, 0.005}, {0.0, 0.005}}, 64),
+                       0.05)},
+      {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0)}};
+  for (const auto& [name, mesh] : not_prisms) {
+    for (const double heading : {0.3, 2.1}) {
+      CAPTURE(name);
+      CAPTURE(heading);
+      const SeenSolid seen = see_solid(mesh, centre, heading);
+      REQUIRE(seen.view.points.size() > 300);
+      CHECK(seen.completed.outline.empty());
     }
   }
 }

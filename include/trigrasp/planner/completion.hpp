@@ -2,11 +2,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 //
 // The unseen side of a single view. The view shows only the object's front; the planner
-// completes it by symmetry: an ellipsoid of the view and its point reflection, which the
-// ranking keeps the palm out of, and a mirror of the seen contacts onto the hidden back (a half
-// turn about the vertical axis through the object when the support's `up` is known), checked
-// against the view's depth image, whose free space also corrects the axis. The mirrors give the
-// hidden contacts and the surface the phalanges keep clear of. Root frame, metres.
+// completes it: an ellipsoid of the view and its point reflection, which the ranking keeps the
+// palm out of, and a mirror of each seen contact onto the hidden back. When the view is of a
+// prism (a top face seen from above, the seen walls standing under its edge: a box, a can, an
+// extrusion of any outline, a flat object lying on the support), a wall's mirror is where its
+// horizontal line into the object leaves the top's outline (TopOutline); otherwise, and for
+// the top's own contacts, it is the half turn about the vertical axis through the object (when
+// the support's `up` is known). Mirrors are checked against the view's depth image, whose free
+// space also corrects the half turn's axis. The mirrors give the hidden contacts and the
+// surface the phalanges keep clear of. Root frame, metres.
 #pragma once
 
 #include "../cloud/cloud_traits.hpp"
@@ -24,6 +28,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <unordered_map>
@@ -196,15 +201,6 @@ inline Contact on_fitted_plane(const Contact& c, double plane_offset) {
   return {c.position + plane_offset * c.normal, c.normal};
 }
 
-/// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
-/// (the clearance's SurfaceModel, FallbackOptions::hidden_contacts), the ellipsoid of the view and
-/// its point reflection (their mean and covariance), which the ranking keeps the palm out of,
-/// and the view's depth image, against which a mirrored point is checked.
-struct CompletedView {
-  ViewSymmetry symmetry;
-  Ellipsoid ellipsoid;
-  ViewDepth depth;
-};
 
 /// complete_view's weight of a top face's points against a side's. A box's side faces hold its
 /// axis only along each face, and a face seen at a grazing angle (its pixels thinned, its edge
@@ -351,6 +347,138 @@ inline std::optional<FlatTop> flat_top(std::span<const Eigen::Vector3d> points, 
   return out;
 }
 
+/// A prism's top outline (TopOutline): its points are those within kFlatTopBand of the top,
+/// flattened onto the support's plane; a place is under the top when one lies within
+/// kOutlineReach (the top's pixels seen obliquely lie a few millimetres apart). A seen wall
+/// stands under the top's edge when the top reaches no further than kOutlineEdge beyond it
+/// toward the sensor and begins within kOutlineEdge behind it; the object is taken for a prism
+/// when at least kOutlinePrism of the seen walls do, and it is then at least kOutlineDepth deep
+/// across each wall used.
+inline constexpr double kOutlineReach = 0.003, kOutlineStep = 0.0015, kOutlineEdge = 0.006, kOutlineDepth = 0.005;
+inline constexpr double kOutlineWindow = 0.006;  ///< metres: how far back from the edge its points are averaged
+inline constexpr double kOutlineNormalRadius = 0.008;  ///< metres: the outline's points an edge normal is taken from
+inline constexpr double kOutlinePrism = 0.8;
+/// Metres: a wall placed by the outline is moved this far out along its normal, where a half
+/// turn's mirror is moved CompletionOptions::mirror_outset. The outline places a wall within
+/// about a millimetre (tests/test_completion.cpp), a half turn by twice its axis' error.
+inline constexpr double kOutlineOutset = 0.001;
+
+/// The view's top face, for completing a prism: a box, a can, an extrusion standing on the
+/// support, a flat object lying on it. Its walls stand under its top's outline, so the wall
+/// hidden behind a seen one lies where a horizontal line from the seen wall into the object
+/// leaves the top, at the seen point's height: the view itself says where the back is, for any
+/// outline (an L, a star), where a half turn holds only for outlines that have one. Root frame,
+/// metres; `up` unit.
+class TopOutline {
+ public:
+  TopOutline() = default;
+  TopOutline(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up, double top) {
+    auto data = std::make_shared<Data>();
+    data->up = up;
+    data->along = up.unitOrthogonal();
+    data->across = up.cross(data->along);
+    data_ = data;
+    for (const auto& p : points)
+      if (p.dot(up) >= top - kFlatTopBand) data->flat.push_back(flatten(p));
+    data->tree = std::make_unique<KdTree<std::vector<Eigen::Vector3d>>>(data->flat);
+  }
+
+  bool empty() const { return !data_ || data_->flat.empty(); }
+  void clear() { data_.reset(); }
+
+  /// The wall hidden across the top from the seen contact `c` (outward unit normal): none when
+  /// c's normal is upright, c's wall does not stand under the top's edge, or the top is less
+  /// than kOutlineDepth deep behind it.
+  std::optional<Contact> opposite(const Contact& c) const {
+    if (empty()) return std::nullopt;
+    const Data& g = *data_;
+    const Eigen::Vector3d level = c.normal - c.normal.dot(g.up) * g.up;
+    if (level.norm() < 0.3) return std::nullopt;  // a top's contact: no wall
+    const Eigen::Vector3d start = flatten(c.position), into = flatten(-level).normalized();
+    if (covered(start - kOutlineEdge * into)) return std::nullopt;  // the top reaches beyond the wall: not under its edge
+    double entry = -kOutlineEdge;
+    while (entry <= kOutlineEdge && !covered(start + entry * into)) entry += kOutlineStep;
+    if (entry > kOutlineEdge) return std::nullopt;  // the wall stands off the top
+    double last = entry;
+    while (covered(start + (last + kOutlineStep) * into)) last += kOutlineStep;
+    // The outline's edge e, from the top's points in a strip along the line (kOutlineReach
+    // either side) reaching back kOutlineWindow from the last place under the top: spread evenly
+    // from there to e, their mean lies halfway. The farthest point would put e beyond the true
+    // edge by the points' noise.
+    const Eigen::Vector3d back = start + (last - kOutlineWindow) * into;
+    double sum = 0.0;
+    int strip = 0;
+    g.tree->for_each_in_radius(start + last * into, kOutlineWindow, [&](PointIndex i, double) {
+      const Eigen::Vector3d e = g.flat[i] - back;
+      const double s = e.dot(into);
+      if (s < 0.0 || (e - s * into).norm() > kOutlineReach) return;
+      sum += s;
+      ++strip;
+    });
+    const double edge = strip >= 5 ? last - kOutlineWindow + 2.0 * sum / strip : last;
+    if (edge - entry < kOutlineDepth) return std::nullopt;
+    const Eigen::Vector3d at = start + edge * into;
+    // The edge's outward normal: away from the middle of the outline's points about it.
+    Eigen::Vector3d middle = Eigen::Vector3d::Zero();
+    int count = 0;
+    g.tree->for_each_in_radius(at, kOutlineNormalRadius, [&](PointIndex i, double) {
+      middle += g.flat[i];
+      ++count;
+    });
+    Eigen::Vector3d out = into;
+    if (count >= 3 && (at - middle / count).norm() > 1e-6) {
+      const Eigen::Vector3d away = (at - middle / count).normalized();
+      if (away.dot(into) > 0.5) out = away;
+    }
+    return Contact{lift(at, c.position.dot(g.up)), lift(out, 0.0).normalized()};
+  }
+
+ private:
+  struct Data {
+    Eigen::Vector3d up, along, across;
+    std::vector<Eigen::Vector3d> flat;  // (along, across, 0)
+    std::unique_ptr<KdTree<std::vector<Eigen::Vector3d>>> tree;  // refers to `flat`: Data never moves
+  };
+  Eigen::Vector3d flatten(const Eigen::Vector3d& p) const { return {p.dot(data_->along), p.dot(data_->across), 0.0}; }
+  Eigen::Vector3d lift(const Eigen::Vector3d& f, double height) const {
+    return f.x() * data_->along + f.y() * data_->across + height * data_->up;
+  }
+  bool covered(const Eigen::Vector3d& f) const { return data_->tree->nearest(f).second <= kOutlineReach * kOutlineReach; }
+  std::shared_ptr<const Data> data_;
+};
+
+/// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
+/// (the clearance's SurfaceModel, FallbackOptions::hidden_contacts), the ellipsoid of the view and
+/// its point reflection (their mean and covariance), which the ranking keeps the palm out of,
+/// and the view's depth image, against which a mirrored point is checked.
+struct CompletedView {
+  ViewSymmetry symmetry;
+  Ellipsoid ellipsoid;
+  ViewDepth depth;
+  /// When the view is of a prism (complete_view): its top's outline, which places the hidden
+  /// walls (mirror_contacts) instead of the half turn.
+  TopOutline outline;
+};
+
+/// The top outline of `points` (root frame) when the view is of a prism: a top face seen (at
+/// least three of the contacts `normals_root` upright within two bands of the top height `top`,
+/// metres along the unit `up`), and at least kOutlinePrism of at least five seen walls standing
+/// under its edge (TopOutline::opposite). Otherwise empty: a bowl's inside, a mug's handle, a
+/// frustum's sloping side, a sphere's cap.
+inline TopOutline prism_outline(std::span<const Eigen::Vector3d> points, std::span<const Contact> normals_root, const Eigen::Vector3d& up,
+                                double top) {
+  std::size_t upright = 0, walls = 0, under = 0;
+  TopOutline outline(points, up, top);
+  for (const Contact& c : normals_root) {
+    if (c.normal.dot(up) > 0.9 && c.position.dot(up) >= top - 2.0 * kFlatTopBand) ++upright;
+    if ((c.normal - c.normal.dot(up) * up).norm() < 0.3) continue;
+    ++walls;
+    under += outline.opposite(c).has_value();
+  }
+  if (upright < 3 || walls < 5 || static_cast<double>(under) < kOutlinePrism * static_cast<double>(walls)) outline.clear();
+  return outline;
+}
+
 /// Completes a single view (paper: the view shows only the object's front; a palm kept outside
 /// the front's own ellipsoid, flat and in front of the true centre, can sit inside the unseen
 /// back). `up` (root frame) is the support's upward normal.
@@ -454,6 +582,7 @@ CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root
     out.symmetry.centre = fit_centre(true, 0.005);
     out.symmetry.centre += u * u.dot(mean - out.symmetry.centre);  // the height does not matter: the view's
   }
+  if (top && top->flatness >= 0.5) out.outline = prism_outline(points, normals_root, u, top->middle.dot(u));
   if (depth_cell > 0.0) out.depth = ViewDepth(points, viewpoint_root, view, depth_cell);
   if (u.norm() > 0.0 && depth_cell > 0.0) {
     const Eigen::Vector3d along = horizontal_direction(view, u);
@@ -479,15 +608,20 @@ struct HiddenSide {
   bool trusted = true;
 };
 
-/// The mirrors of `contacts` by `completed`'s symmetry (made from their fitted planes:
-/// `plane_offset` of each contact, on_fitted_plane), each checked against the depth
-/// image when `options.check_mirrors` (within `voxel_leaf` metres).
+/// The mirrors of `contacts` (made from their fitted planes: `plane_offset` of each contact,
+/// on_fitted_plane): across `completed`'s top outline for the walls it places, by its symmetry
+/// for the rest; each checked against the depth image when `options.check_mirrors` (within
+/// `voxel_leaf` metres).
 inline HiddenSide mirror_contacts(const ContactSet& contacts, std::span<const double> plane_offset, const CompletedView& completed,
                                   const CompletionOptions& options, double voxel_leaf) {
   HiddenSide out;
   out.mirrors.reserve(contacts.size());
   for (std::size_t k = 0; k < contacts.size(); ++k) {
-    out.mirrors.push_back(completed.symmetry.mirror(on_fitted_plane(contacts[k], plane_offset[k]), options.mirror_outset));
+    const Contact seen = on_fitted_plane(contacts[k], plane_offset[k]);
+    if (const auto across = completed.outline.opposite(seen))
+      out.mirrors.push_back({across->position + kOutlineOutset * across->normal, across->normal});
+    else
+      out.mirrors.push_back(completed.symmetry.mirror(seen, options.mirror_outset));
     const bool possible = !options.check_mirrors || completed.depth.could_be_hidden(out.mirrors.back().position, voxel_leaf);
     out.possible.push_back(possible);
     out.possible_count += possible;

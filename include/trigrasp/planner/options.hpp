@@ -88,9 +88,10 @@ struct CompletionOptions {
   /// The mirrors are used only when at least this fraction of them is possible: below it the
   /// symmetry itself is wrong (a mug's handle, a lying banana).
   double min_possible_mirrors = 0.8;
-  /// Metres: each mirror is moved this far out along its normal. The mirror errs by its axis'
-  /// error twice over, and a finger aimed short of the true back still touches it, while one
-  /// aimed beyond it goes in.
+  /// Metres: each mirror made by the half turn is moved this far out along its normal. The
+  /// mirror errs by its axis' error twice over, and a finger aimed short of the true back still
+  /// touches it, while one aimed beyond it goes in. (A prism's walls placed by its top outline,
+  /// which errs by about a millimetre, move 1 mm: completion.hpp's kOutlineOutset.)
   double mirror_outset = 0.0025;
 
   /// `w`: how the error names the group.
