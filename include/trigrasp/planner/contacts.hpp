@@ -171,8 +171,10 @@ std::optional<FrontEnd> run_front_end(const Cloud& cloud, const PlanOptions& opt
     }
     const Contact root{options.cloud_to_root * c.position, (options.cloud_to_root.linear() * c.normal).normalized()};
     // A pad on a contact within a fingertip of the table would go below it: no hand takes it.
+    // The pad's centre is aimed (HandIkOptions::pad_standoff) beyond the fingertip's radius.
+    const double pad_reach = pad_radius + options.hand_ik.pad_standoff;
     if (options.support_plane &&
-        options.support_plane->signedDistance(root.position + pad_radius * root.normal) < pad_radius - options.ranking.max_intrusion) {
+        options.support_plane->signedDistance(root.position + pad_reach * root.normal) < pad_radius - options.ranking.max_intrusion) {
       ++result.table_misfits;
       continue;
     }
