@@ -513,7 +513,7 @@ PlanResult plan_points(const Cloud& cloud, const PlanOptions& options, const std
   const double pad_radius = std::apply([](const auto&... man) { return std::min({man.hand.fingertip_radius()...}); }, manipulators);
   std::optional<FrontEnd> front = run_front_end(cloud, options, pad_radius, clock, result);
   if (!front) return result;
-  // The mirror (the half turn about `up`) and the depth image (cells of half a voxel) only when
+  // The mirrors (the top outline's walls, the half turn about `up`) and the depth image (cells of half a voxel) only when
   // mirrors are made: the ranking's ellipsoid does not depend on them.
   const bool make_mirrors = (options.hand_ik.phalanx_clearance && options.completion.clearance_surface) || options.fallbacks.hidden_contacts;
   const double depth_cell = make_mirrors && options.completion.check_mirrors ? 0.5 * options.front_end.voxel_leaf : 0.0;
