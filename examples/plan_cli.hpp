@@ -121,8 +121,11 @@ inline PlanCommand parse_plan_arguments(const std::vector<std::string>& args) {
   for (; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a == "--help" || a == "-h") {
-      c.help = true;
-      return c;
+      // Only the help is asked for: the options read so far (which may be ones the planner
+      // refuses, not yet validated) are not given back.
+      PlanCommand help_only;
+      help_only.help = true;
+      return help_only;
     } else if (a == "--hand") {
       c.hand = value(a);
       if (c.hand != "icub" && c.hand != "icub-v2.5" && c.hand != "barrett")

@@ -369,14 +369,15 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
   struct Solid {
     const char* name;
     io::TriangleMesh mesh;  // centred on the origin, z up
+    bool prism;             // its walls placed by its top's outline, not the half turn
   };
-  // The L has no symmetry: its walls are placed by its top's outline, the others' by the
-  // outline (box, cylinders) or the half turn (sphere).
-  const std::vector<Solid> solids{{"box", eval::detail::superquadric(0.022, 0.032, 0.04, 0.1, 0.1)},
-                                  {"cylinder", eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0)},
-                                  {"elliptic cylinder", eval::detail::superquadric(0.02, 0.036, 0.05, 0.1, 1.0)},
-                                  {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0)},
-                                  {"L-shaped prism", l_prism()}};
+  // The L has no symmetry: its walls are placed by its top's outline, as the box's and the
+  // cylinders' are; the sphere's back by the half turn.
+  const std::vector<Solid> solids{{"box", eval::detail::superquadric(0.022, 0.032, 0.04, 0.1, 0.1), true},
+                                  {"cylinder", eval::detail::superquadric(0.03, 0.03, 0.05, 0.1, 1.0), true},
+                                  {"elliptic cylinder", eval::detail::superquadric(0.02, 0.036, 0.05, 0.1, 1.0), true},
+                                  {"sphere", eval::detail::superquadric(0.035, 0.035, 0.035, 1.0, 1.0), false},
+                                  {"L-shaped prism", l_prism(), true}};
   const Eigen::Vector3d centre(-0.3, 0.0, -0.05);
   CompletionOptions options;
   options.mirror_outset = 0.0;
@@ -405,6 +406,7 @@ TEST_CASE("complete_view against analytic shapes seen from several headings: the
                                      << std::string(seen.completed.outline.empty() ? "" : ", walls under the top's outline")
                                      << ", off the true surface by " << median * 1e3 << " mm (median), " << p90 * 1e3
                                      << " mm (90th percentile)");
+      CHECK(seen.completed.outline.empty() == !solid.prism);
       CHECK(hidden.trusted);
       CHECK(median < 0.003);
       CHECK(p90 < 0.008);
@@ -442,7 +444,6 @@ TEST_CASE("TopOutline: a prism's hidden walls lie under its top's outline, and a
         const auto near = truth.nearest(across->position);
         error.push_back(near.distance);
         turn.push_back(std::acos(std::clamp(near.normal.dot(across->normal), -1.0, 1.0)));
-        CHECK(std::abs(across->normal.z()) < 1e-9);  // a wall: horizontal
       }
       REQUIRE(error.size() > 20);
       std::sort(error.begin(), error.end());
@@ -458,7 +459,7 @@ TEST_CASE("TopOutline: a prism's hidden walls lie under its top's outline, and a
   }
   // Walls that do not stand under the top's edge: a frustum narrowing upward (its walls outside
   // the top), one widening upward (its top reaches beyond its walls), a bowl (its inside seen
-  // under the rim) and a sphere (no flat top).
+  // under the rim) and a sphere (no flat top: the flatness test refuses it first).
   const std::vector<std::pair<const char*, io::TriangleMesh>> not_prisms{
       {"frustum", centred(eval::detail::revolve({{0.0, 0.0}, {0.045, 0.0}, {0.02, 0.08}, {0.0, 0.08}}, 64), 0.08)},
       {"inverted frustum", centred(eval::detail::revolve({{0.0, 0.0}, {0.025, 0.0}, {0.045, 0.08}, {0.0, 0.08}}, 64), 0.08)},

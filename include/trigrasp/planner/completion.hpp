@@ -360,15 +360,16 @@ inline constexpr double kOutlineNormalRadius = 0.008;  ///< metres: the outline'
 inline constexpr double kOutlinePrism = 0.8;
 /// Metres: a wall placed by the outline is moved this far out along its normal, where a half
 /// turn's mirror is moved CompletionOptions::mirror_outset. The outline places a wall within
-/// about a millimetre (tests/test_completion.cpp), a half turn by twice its axis' error.
+/// 1-2 mm (tests/test_completion.cpp), a half turn by twice its axis' error.
 inline constexpr double kOutlineOutset = 0.001;
 
 /// The view's top face, for completing a prism: a box, a can, an extrusion standing on the
 /// support, a flat object lying on it. Its walls stand under its top's outline, so the wall
 /// hidden behind a seen one lies where a horizontal line from the seen wall into the object
 /// leaves the top, at the seen point's height: the view itself says where the back is, for any
-/// outline (an L, a star), where a half turn holds only for outlines that have one. Root frame,
-/// metres; `up` unit.
+/// outline (an L, a star), where a half turn holds only for outlines that have one. Known false
+/// prisms: a stick lying down, whose top band ends at its silhouette as a prism's ends at its
+/// rim, and the mirror then lies inside it. Root frame, metres; `up` unit.
 class TopOutline {
  public:
   TopOutline() = default;
@@ -447,7 +448,7 @@ class TopOutline {
   std::shared_ptr<const Data> data_;
 };
 
-/// A single view completed by symmetry, root frame: the mirror for the hidden back's surface
+/// A single view completed, root frame: the top outline and the mirror for the hidden back's surface
 /// (the clearance's SurfaceModel, FallbackOptions::hidden_contacts), the ellipsoid of the view and
 /// its point reflection (their mean and covariance), which the ranking keeps the palm out of,
 /// and the view's depth image, against which a mirrored point is checked.
@@ -511,6 +512,9 @@ inline TopOutline prism_outline(std::span<const Eigen::Vector3d> points, std::sp
 /// (`depth_cell` > 0), the half turn's centre is then moved where the view's free space does not
 /// contradict it (free_space_centre): an oval's normal lines miss its axis, and a box seen at a
 /// grazing angle holds it off by millimetres.
+///
+/// The top outline (`outline`, with `up` a unit vector and a flat top): prism_outline, which
+/// mirror_contacts prefers to the half turn for the walls it places.
 template <class Cloud>
 CompletedView complete_view(const Cloud& cloud, const Eigen::Isometry3d& to_root, const Eigen::Vector3d& viewpoint_root,
                             std::span<const Contact> normals_root = {}, const Eigen::Vector3d& up = Eigen::Vector3d::Zero(),

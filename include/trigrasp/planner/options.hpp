@@ -73,8 +73,9 @@ struct FrontEndOptions {
   }
 };
 
-/// The unseen side (trigrasp/planner/completion.hpp): the single view completed by symmetry,
-/// its mirrored contacts for the hidden back and the clearance surface.
+/// The unseen side (trigrasp/planner/completion.hpp): the single view completed (a prism's
+/// walls under its top's outline, otherwise by symmetry), its mirrored contacts for the hidden
+/// back and the clearance surface.
 struct CompletionOptions {
   /// With HandIkOptions::phalanx_clearance: keep the phalanges clear of the completed surface
   /// (the contacts and their mirrors) rather than of the view's ellipsoid, and measure the
@@ -86,7 +87,7 @@ struct CompletionOptions {
   /// contradict it (free_space_centre): off, neither is done.
   bool check_mirrors = true;
   /// The mirrors are used only when at least this fraction of them is possible: below it the
-  /// symmetry itself is wrong (a mug's handle, a lying banana).
+  /// completion itself is wrong (a mug's handle, a lying banana).
   double min_possible_mirrors = 0.8;
   /// Metres: each mirror made by the half turn is moved this far out along its normal. The
   /// mirror errs by its axis' error twice over, and a finger aimed short of the true back still
@@ -229,8 +230,9 @@ struct PlanOptions {
   std::string root_frame = "root_link";  ///< the root frame's name (the iCub's), given back as PlanResult::frame
   Eigen::Vector3d viewpoint = Eigen::Vector3d::Zero();              ///< sensor position, cloud frame (orients normals)
   /// Root frame, unit: the upward normal of the support the object stands on (the iCub's root
-  /// frame has z up). The hidden back is then the half turn of the view about a vertical axis,
-  /// which keeps heights; empty: the point reflection through its centre (an object held in the air).
+  /// frame has z up). The hidden back is then a prism's walls under its seen top's outline, or
+  /// the half turn of the view about a vertical axis, which keeps heights; empty: the point
+  /// reflection through its centre (an object held in the air).
   std::optional<Eigen::Vector3d> up = Eigen::Vector3d::UnitZ();
   /// Root frame: the table (or any support) the object stands on, normal.dot(x) + offset = 0
   /// with a unit normal pointing up, away from the table. When set, no capsule of the hand

@@ -3,7 +3,7 @@
 //
 // The planner (paper Fig. 1): cloud in, ranked grasps out.
 //   1-2. contacts: voxel sampling, normals at the sampled points, the pad fit (contacts.hpp);
-//        the view completed by symmetry (completion.hpp);
+//        the view completed: a prism's walls under its top's outline, else by symmetry (completion.hpp);
 //   3.   candidates from a ladder of sources: the first search (one run per shape and hand
 //        group, in parallel), then, while no usable grasp that stays clear and is robust is in
 //        hand, the reserve, the hidden back, the search near the top and the edges;
@@ -272,7 +272,7 @@ class PlanRun {
     if (options_.fallbacks.hidden_contacts && !hidden_.trusted) {
       why += " no hidden contacts: the view allows only " + std::to_string(hidden_.possible_count) + " of the " +
              std::to_string(hidden_.mirrors.size()) +
-             " mirrored contacts (the object is not symmetric about a vertical axis; CompletionOptions::min_possible_mirrors);";
+             " mirrored contacts (the object is neither a prism nor symmetric about a vertical axis; CompletionOptions::min_possible_mirrors);";
     }
     return why;
   }
