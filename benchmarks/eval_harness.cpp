@@ -55,7 +55,7 @@
 // CompletionOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
 // --pad-standoff:
 // HandIkOptions::pad_standoff (0.001 m in PlanOptions; pads aimed that far off the contacts). --no-fallbacks:
-// --reserve 0 --no-hidden --no-near-top (the first search's triplets only).
+// --reserve 0 --no-hidden --no-near-top (the first search's triplets only, then the edges').
 //
 // --corpus [N]: the standard run. The generated corpus (trigrasp/eval/corpus.hpp): N objects
 // (default 20) of each of the ten families, for the tuning seeds and for the validation seeds, each

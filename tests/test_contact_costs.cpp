@@ -179,3 +179,34 @@ TEST_CASE("near-top preference: w s plus the weighted depth of the mean contact 
   CHECK(e.shape_cost == doctest::Approx(0.5 * s + 10.0 * 0.035));
   CHECK(e.cost == doctest::Approx(HandSizeCost{}(triangle_area(moved)) + e.shape_cost));
 }
+
+// EdgePreference adds its penalty to w s when none of the triplet's contacts is at one of its
+// edge positions, and nothing when one is: a triplet whose contact sits a micrometre off an
+// edge position is not on it. In an objective the penalty puts every edge triplet, robust or
+// fragile, before every other.
+TEST_CASE("edge preference: w s, plus the penalty unless a contact is one of the edges") {
+  const double mu = 0.6;
+  const Triplet flat = circle(0, 150, 210, 0.03);
+  EdgePreference<> p;
+  p.shape_weight = 0.5;
+  const double s = HandShapeCost{}(flat, mu, 3);
+  CHECK(p(flat, mu, 3) == doctest::Approx(0.5 * s + p.penalty));  // no edges at all
+  p.edges = {Eigen::Vector3d(1.0, 1.0, 1.0), flat[2].position};
+  CHECK(p.has_edge(flat));
+  CHECK(p(flat, mu, 3) == doctest::Approx(0.5 * s));
+  p.edges = {flat[2].position + Eigen::Vector3d(1e-6, 0.0, 0.0)};
+  CHECK_FALSE(p.has_edge(flat));
+  CHECK(p(flat, mu, 3) == doctest::Approx(0.5 * s + p.penalty));
+
+  GraspObjective<HandSizeCost, EdgePreference<>> objective;
+  objective.mu = mu;
+  objective.desired_shape = 3;
+  objective.shape_cost = p;
+  REQUIRE(objective.shape_cost.penalty > objective.fragile_penalty + 1.0);
+  const auto off = objective.evaluate(flat);
+  objective.shape_cost.edges = {flat[0].position};
+  const auto on = objective.evaluate(flat);
+  REQUIRE(off.feasible());
+  REQUIRE(on.feasible());
+  CHECK(off.cost - on.cost == doctest::Approx(p.penalty));
+}

@@ -601,8 +601,10 @@ TEST_CASE("plan: the reserve triplets are solved only when no grasp of the first
     const PlanResult first = plan(view.points, o);
     o.fallbacks.reserve_triplets_per_shape = 2;
     const PlanResult with_reserve = plan(view.points, o);
-    const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(),
-                                         [&](const Grasp& g) { return g.usable() && g.intrusion <= o.ranking.max_intrusion; });
+    // Of the first search's own grasps: those with an edge contact come from the edges' search, after the reserve.
+    const bool clear_first = std::any_of(first.grasps.begin(), first.grasps.end(), [&](const Grasp& g) {
+      return g.usable() && g.intrusion <= o.ranking.max_intrusion && !(g.on_edge[0] || g.on_edge[1] || g.on_edge[2]);
+    });
     CAPTURE(scene.name);
     if (clear_first) {
       // Nothing more solved: the same grasps, the same answer.
@@ -774,6 +776,7 @@ TEST_CASE("plan with near_top_search: when no grasp stays clear, a search favour
     test::lift_deadlines(o);
     o.ranking.max_intrusion = -1.0;
     o.fallbacks.turn_off();
+    o.front_end.max_contact_curvature.reset();  // no edge search after it: the near-top search's own are counted
     const PlanResult plain = plan(view.points, o);
     REQUIRE(plain.found());
     o.fallbacks.near_top_search = true;
@@ -898,6 +901,7 @@ TEST_CASE("plan with max_contact_curvature: a view that is all edges is searched
   o.fallbacks.hidden_contacts = true;
   o.ranking.max_intrusion = -1.0;
   test::lift_deadlines(o);  // no deadline may decide anything here
+  o.front_end.max_contact_curvature.reset();
   const PlanResult plain = plan(view.points, o);
   o.front_end.max_contact_curvature = 0.0;
   const PlanResult edges = plan(view.points, o);
@@ -921,4 +925,46 @@ TEST_CASE("plan with max_contact_curvature: a view that is all edges is searched
     }
   }
   CHECK(any_hidden);
+}
+
+// A plate 8 mm thick, seen from above: the faces off the edges all face up, so that no triplet
+// of them is force closure (brute force over every triplet says so; their half-turn mirrors face
+// up too). Then nothing off the edges can give a candidate, and the plan with the defaults must
+// still search the edges: more searches than the same plan with no contact counted an edge,
+// which searches the same contacts all at once.
+TEST_CASE("plan: the edges are searched even when nothing off them is force closure (a thin plate)") {
+  sensor::Box plate;
+  plate.centre = kObject;
+  plate.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  plate.half_extents = {0.035, 0.03, 0.004};
+  const auto view = view_of(plate);
+  PlanOptions o = options_for(box_at(kObject));
+  REQUIRE(o.front_end.max_contact_curvature.has_value());  // the defaults have edges
+  test::lift_deadlines(o);
+
+  const KdTree tree(view.points);
+  const VoxelSample sample = voxel_sample(view.points, o.front_end.voxel_leaf);
+  NormalOptions no;
+  no.radius = o.front_end.normal_radius;
+  no.viewpoint = o.viewpoint;
+  const Normals normals = estimate_normals(tree, std::span<const PointIndex>(sample.indices), no);
+  std::vector<Contact> off_edges;
+  for (std::size_t k = 0; k < normals.size(); ++k)
+    if (normals.valid(k) && normals.curvature[k] <= *o.front_end.max_contact_curvature)
+      off_edges.push_back({view.points[sample.indices[k]], normals.normal[k]});
+  REQUIRE(off_edges.size() >= 3);
+  std::size_t force_closure = 0;
+  for (std::size_t a = 0; a < off_edges.size(); ++a)
+    for (std::size_t b = a + 1; b < off_edges.size(); ++b)
+      for (std::size_t c = b + 1; c < off_edges.size(); ++c)
+        force_closure += is_force_closure(Triplet{off_edges[a], off_edges[b], off_edges[c]}, o.mu);
+  REQUIRE(force_closure == 0);
+
+  const PlanResult with_edges = plan(view.points, o);
+  PlanOptions none = o;
+  none.front_end.max_contact_curvature.reset();
+  const PlanResult without = plan(view.points, none);
+  CHECK(with_edges.edge_points > 0);
+  CHECK(without.edge_points == 0);
+  CHECK(with_edges.searches.size() > without.searches.size());
 }

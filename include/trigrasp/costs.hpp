@@ -34,6 +34,7 @@
 #include <cstdint>
 #include <limits>
 #include <string>
+#include <vector>
 
 namespace trigrasp {
 
@@ -118,6 +119,28 @@ struct NearTopPreference {
   }
   double operator()(const Triplet& t, double mu, int desired_shape) const {
     return shape_weight * shape(t, mu, desired_shape) + weight * depth_below_band(t);
+  }
+};
+
+/// A shape-cost policy for the search over the edges (FrontEndOptions::max_contact_curvature):
+/// ShapeCost's s(T) times shape_weight, plus `penalty` when none of the triplet's contacts is at
+/// one of `edges` (the edge contacts' positions, exactly as the searched set holds them). The
+/// triplets off the edges were searched before; this search ranks those with an edge first,
+/// so that the best it keeps are not the ones found already.
+template <ShapeCostPolicy ShapeCost = HandShapeCost>
+struct EdgePreference {
+  ShapeCost shape{};
+  double shape_weight = 1.0;          ///< multiplies ShapeCost's s (the planner moves GraspObjective::weight here)
+  std::vector<Eigen::Vector3d> edges;  ///< contact positions
+  double penalty = 100.0;             ///< above GraspObjective::fragile_penalty: a fragile edge triplet still ranks first
+
+  bool has_edge(const Triplet& t) const {
+    return std::any_of(t.begin(), t.end(), [&](const Contact& c) {
+      return std::any_of(edges.begin(), edges.end(), [&](const Eigen::Vector3d& e) { return e == c.position; });
+    });
+  }
+  double operator()(const Triplet& t, double mu, int desired_shape) const {
+    return shape_weight * shape(t, mu, desired_shape) + (has_edge(t) ? 0.0 : penalty);
   }
 };
 

@@ -24,6 +24,7 @@
 #include <numeric>
 #include <optional>
 #include <vector>
+#include <utility>
 
 namespace trigrasp::detail {
 
@@ -176,6 +177,24 @@ GraspObjective<SizeCost, ShapeCost> group_objective(const HandGroup& group, cons
   return objective;
 }
 
+/// `objective` with its shape cost wrapped in `policy` (a NearTopPreference or an
+/// EdgePreference, whose own `shape` and `shape_weight` it sets): w moves into the policy, so
+/// that the policy's penalty stays with w = 0.
+template <class Policy, class SizeCost, class ShapeCost>
+GraspObjective<SizeCost, Policy> with_shape_policy(const GraspObjective<SizeCost, ShapeCost>& objective, Policy policy) {
+  GraspObjective<SizeCost, Policy> wrapped;
+  wrapped.mu = objective.mu;
+  wrapped.weight = 1.0;
+  wrapped.size_cost = objective.size_cost;
+  wrapped.spacing = objective.spacing;
+  wrapped.normal_error = objective.normal_error;
+  wrapped.fragile_penalty = objective.fragile_penalty;
+  policy.shape = objective.shape_cost;
+  policy.shape_weight = objective.weight;
+  wrapped.shape_cost = std::move(policy);
+  return wrapped;
+}
+
 /// The near-top search's objective: `objective` with each triplet's cost raised by
 /// near_top_weight per metre that its contacts' mean height lies below the highest contact less
 /// near_top_band (NearTopPreference). `up`: unit, root frame.
@@ -183,21 +202,23 @@ template <class SizeCost, class ShapeCost>
 GraspObjective<SizeCost, NearTopPreference<ShapeCost>> near_top_objective(const GraspObjective<SizeCost, ShapeCost>& objective,
                                                                          const FallbackOptions& options, const Eigen::Vector3d& up,
                                                                          const ContactSet& contacts) {
-  GraspObjective<SizeCost, NearTopPreference<ShapeCost>> near_top;
-  near_top.mu = objective.mu;
-  near_top.weight = 1.0;  // w moves into the policy, so that the penalty stays with w = 0
-  near_top.size_cost = objective.size_cost;
-  near_top.spacing = objective.spacing;
-  near_top.normal_error = objective.normal_error;
-  near_top.fragile_penalty = objective.fragile_penalty;
-  near_top.shape_cost.shape = objective.shape_cost;
-  near_top.shape_cost.up = up;
-  near_top.shape_cost.top = -std::numeric_limits<double>::infinity();
-  for (const Contact& c : contacts.contacts()) near_top.shape_cost.top = std::max(near_top.shape_cost.top, c.position.dot(up));
-  near_top.shape_cost.band = options.near_top_band;
-  near_top.shape_cost.shape_weight = objective.weight;
-  near_top.shape_cost.weight = options.near_top_weight;
-  return near_top;
+  NearTopPreference<ShapeCost> near_top;
+  near_top.up = up;
+  near_top.top = -std::numeric_limits<double>::infinity();
+  for (const Contact& c : contacts.contacts()) near_top.top = std::max(near_top.top, c.position.dot(up));
+  near_top.band = options.near_top_band;
+  near_top.weight = options.near_top_weight;
+  return with_shape_policy(objective, std::move(near_top));
+}
+
+/// The edge search's objective: `objective` with the triplets that have none of `edges`
+/// (positions, root frame) ranked after those that have one (EdgePreference).
+template <class SizeCost, class ShapeCost>
+GraspObjective<SizeCost, EdgePreference<ShapeCost>> edge_objective(const GraspObjective<SizeCost, ShapeCost>& objective,
+                                                                   std::vector<Eigen::Vector3d> edges) {
+  EdgePreference<ShapeCost> with_edge;
+  with_edge.edges = std::move(edges);
+  return with_shape_policy(objective, std::move(with_edge));
 }
 
 }  // namespace trigrasp::detail

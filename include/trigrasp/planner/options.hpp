@@ -40,10 +40,14 @@ struct FrontEndOptions {
   /// neighbours under sensor noise, where a pad would stop on the neighbours first. Empty: no check.
   std::optional<double> pad_fit_tolerance = 0.002;
   /// Contacts whose surface variation (Normals::curvature, in [0, 1/3]) exceeds this are edges:
-  /// a normal fitted across an edge points between the faces. They are searched only by the last
-  /// fallback (FallbackOptions; Grasp::on_edge); the completion and the clearance surface keep
-  /// them. Empty: no contact is an edge.
-  std::optional<double> max_contact_curvature;
+  /// a normal fitted across an edge, a rim or stray points points between the surfaces, and a
+  /// grasp that counts on it fails on the true one. They are searched only by the last fallback
+  /// (FallbackOptions; Grasp::on_edge), which runs whenever nothing off the edges gave a clear,
+  /// robust grasp; the completion and the clearance surface keep them. A patch of points off
+  /// its plane by an rms of s over a normal_radius r has a variation of about s^2 / (s^2 + r^2 / 2):
+  /// 0.08 at r = 6.5 mm is s = 1.4 mm, three times the shared views' noise on a flat face.
+  /// Empty: no contact is an edge.
+  std::optional<double> max_contact_curvature = 0.08;
   /// The front end reads at most this many points per second of time_budget (and never fewer
   /// than min_points): a larger cloud is thinned to every k-th point, so that a short budget
   /// holds on a million points. Depends on the options and the point count only, never on
@@ -208,8 +212,9 @@ struct FallbackOptions {
   double near_top_band = 0.015;   ///< metres below the view's top where no penalty applies
   double near_top_weight = 10.0;  ///< cost per metre below the band (d and s are of order 0.1-1)
 
-  /// No fallback: the first search's triplets only (faster when they fail, fails more often).
-  /// The other members stay as they are.
+  /// No fallback: the first search's triplets only, then those with an edge contact
+  /// (FrontEndOptions::max_contact_curvature; faster when they fail, fails more often). The other
+  /// members stay as they are.
   void turn_off() {
     reserve_triplets_per_shape = 0;
     hidden_contacts = false;

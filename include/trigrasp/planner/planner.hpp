@@ -233,12 +233,16 @@ class PlanRun {
         true, false);
   }
 
-  // The search again over every contact, edges included: its triplets with an edge contact.
+  // The search again over every contact, edges included, ranking the triplets with an edge
+  // contact first (EdgePreference): its triplets with one.
   std::size_t edges() {
     if (!sets_->edges_left_out() || sets_->with_edges_made() || clock_.remaining() <= 0.0) return 0;
     const ContactSet& every = sets_->with_edges();
+    std::vector<Eigen::Vector3d> edge_positions;
+    for (std::size_t i = 0; i < every.size(); ++i)
+      if (sets_->with_edges_on_edge(static_cast<PointIndex>(i))) edge_positions.push_back(every[i].position);
     return search(
-        every, [&](std::size_t g) { return objectives_[g]; },
+        every, [&](std::size_t g) { return edge_objective(objectives_[g], edge_positions); },
         [&](std::size_t, std::size_t, const ScoredTriplet& b) {
           return std::any_of(b.indices.begin(), b.indices.end(), [&](PointIndex i) { return sets_->with_edges_on_edge(i); });
         },
@@ -246,12 +250,14 @@ class PlanRun {
   }
 
   /// The fallback ladder, in order: each source runs only while no usable grasp that stays clear
-  /// and is robust is in hand, and its candidates are solved before the next one is asked.
+  /// and is robust is in hand, and its candidates are solved before the next one is asked. The
+  /// edges run even when nothing else found a triplet: a thin plate's or a bowl's only opposed
+  /// faces may be within a fingertip of an edge.
   static constexpr std::array<Source, 5> kLadder{{{"first search", &PlanRun::first_search, false},
                                                   {"reserve", &PlanRun::reserve, false},
                                                   {"hidden back", &PlanRun::hidden_back, false},
                                                   {"near top", &PlanRun::near_top, true},
-                                                  {"edges", &PlanRun::edges, true}}};
+                                                  {"edges", &PlanRun::edges, false}}};
 
   void climb_ladder() {
     for (const Source& source : kLadder) {
