@@ -455,6 +455,21 @@ TEST_CASE("TopOutline: a prism's hidden walls lie under its top's outline, and a
       CHECK(median < 0.0015);
       CHECK(p90 < 0.004);
       CHECK(turn[turn.size() / 2] < 0.2);
+      // `up` need not be unit: three times it gives the same walls.
+      double top = -std::numeric_limits<double>::infinity();
+      for (const Eigen::Vector3d& p : seen.view.points) top = std::max(top, p.z());
+      const detail::TopOutline unit(seen.view.points, Eigen::Vector3d::UnitZ(), top - 0.002);
+      const detail::TopOutline tripled(seen.view.points, 3.0 * Eigen::Vector3d::UnitZ(), top - 0.002);
+      std::size_t same = 0, placed = 0;
+      for (std::size_t k = 0; k < seen.contacts.size(); ++k) {
+        const auto a = unit.opposite(seen.contacts[k]), b = tripled.opposite(seen.contacts[k]);
+        REQUIRE(a.has_value() == b.has_value());
+        if (!a) continue;
+        ++placed;
+        same += (a->position - b->position).norm() < 1e-9 && (a->normal - b->normal).norm() < 1e-9;
+      }
+      CHECK(placed > 20);
+      CHECK(same == placed);
     }
   }
   // Walls that do not stand under the top's edge: a frustum narrowing upward (its walls outside

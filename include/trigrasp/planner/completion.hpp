@@ -201,7 +201,6 @@ inline Contact on_fitted_plane(const Contact& c, double plane_offset) {
   return {c.position + plane_offset * c.normal, c.normal};
 }
 
-
 /// complete_view's weight of a top face's points against a side's. A box's side faces hold its
 /// axis only along each face, and a face seen at a grazing angle (its pixels thinned, its edge
 /// voxels cut) holds it off by millimetres; its top, seen whole from above, holds it at its
@@ -363,24 +362,30 @@ inline constexpr double kOutlinePrism = 0.8;
 /// 1-2 mm (tests/test_completion.cpp), a half turn by twice its axis' error.
 inline constexpr double kOutlineOutset = 0.001;
 
+/// A wall's contact for the outline: its normal's horizontal part (across the unit `up`) at least
+/// 0.3, that is within about 73 degrees of up; a more upright one is the top's.
+inline bool is_wall(const Eigen::Vector3d& normal, const Eigen::Vector3d& up) {
+  return (normal - normal.dot(up) * up).norm() >= 0.3;
+}
+
 /// The view's top face, for completing a prism: a box, a can, an extrusion standing on the
 /// support, a flat object lying on it. Its walls stand under its top's outline, so the wall
 /// hidden behind a seen one lies where a horizontal line from the seen wall into the object
 /// leaves the top, at the seen point's height: the view itself says where the back is, for any
 /// outline (an L, a star), where a half turn holds only for outlines that have one. Known false
 /// prisms: a stick lying down, whose top band ends at its silhouette as a prism's ends at its
-/// rim, and the mirror then lies inside it. Root frame, metres; `up` unit.
+/// rim, and the mirror then lies inside it. Root frame, metres; `up` the support's upward normal (normalised here).
 class TopOutline {
  public:
   TopOutline() = default;
   TopOutline(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& up, double top) {
     auto data = std::make_shared<Data>();
-    data->up = up;
-    data->along = up.unitOrthogonal();
-    data->across = up.cross(data->along);
+    data->up = up.normalized();
+    data->along = data->up.unitOrthogonal();
+    data->across = data->up.cross(data->along);
     data_ = data;
     for (const auto& p : points)
-      if (p.dot(up) >= top - kFlatTopBand) data->flat.push_back(flatten(p));
+      if (p.dot(data->up) >= top - kFlatTopBand) data->flat.push_back(flatten(p));
     data->tree = std::make_unique<KdTree<std::vector<Eigen::Vector3d>>>(data->flat);
   }
 
@@ -393,8 +398,8 @@ class TopOutline {
   std::optional<Contact> opposite(const Contact& c) const {
     if (empty()) return std::nullopt;
     const Data& g = *data_;
+    if (!is_wall(c.normal, g.up)) return std::nullopt;  // a top's contact
     const Eigen::Vector3d level = c.normal - c.normal.dot(g.up) * g.up;
-    if (level.norm() < 0.3) return std::nullopt;  // a top's contact: no wall
     const Eigen::Vector3d start = flatten(c.position), into = flatten(-level).normalized();
     if (covered(start - kOutlineEdge * into)) return std::nullopt;  // the top reaches beyond the wall: not under its edge
     double entry = -kOutlineEdge;
@@ -472,7 +477,7 @@ inline TopOutline prism_outline(std::span<const Eigen::Vector3d> points, std::sp
   TopOutline outline(points, up, top);
   for (const Contact& c : normals_root) {
     if (c.normal.dot(up) > 0.9 && c.position.dot(up) >= top - 2.0 * kFlatTopBand) ++upright;
-    if ((c.normal - c.normal.dot(up) * up).norm() < 0.3) continue;
+    if (!is_wall(c.normal, up)) continue;
     ++walls;
     under += outline.opposite(c).has_value();
   }
