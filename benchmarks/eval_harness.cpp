@@ -15,7 +15,7 @@
 //                                    [--pad-fit-tolerance M] [--separation M]
 //                                    [--arm-position-tolerance M] [--arm-orientation-tolerance R]
 //                                    [--no-joint-hand-arm]
-//                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M]
+//                                    [--near-top] [--near-top-band M] [--near-top-weight W] [--max-intrusion M] [--max-below-table M]
 //                                    [--mirror-outset M] [--pad-standoff S]
 //                                    [--no-fallbacks] [--no-hidden] [--no-near-top] [--hand icub|barrett|robotiq]
 //                                    [--corpus [N]] [--split tuning|validation|both] [--tuning-first SEED] [--tuning-seeds N]
@@ -50,8 +50,9 @@
 // --no-joint-hand-arm: ArmStageOptions::joint_hand_arm (on).
 // --near-top, --no-near-top, --near-top-band, --near-top-weight: FallbackOptions::near_top_search (on; when no
 // grasp is clear, a last search favouring triplets near the view's top), near_top_band (0.015 m)
-// and near_top_weight (10 per metre). --max-intrusion: RankingOptions::max_intrusion (0.0005 m: a
-// grasp deeper into the planner's completed object counts as intruding). --mirror-outset:
+// and near_top_weight (10 per metre). --max-intrusion: RankingOptions::max_intrusion (0.0035 m: a
+// grasp deeper into the planner's completed object counts as intruding); --max-below-table:
+// RankingOptions::max_below_table (0.002 m below the table: not usable). --mirror-outset:
 // CompletionOptions::mirror_outset (0.0025 m: mirrored contacts moved out along their normals).
 // --pad-standoff:
 // HandIkOptions::pad_standoff (0.001 m in PlanOptions; pads aimed that far off the contacts). --no-fallbacks:
@@ -197,6 +198,7 @@ int main(int argc, char** argv) {
       options.plan.hand_ik.pad_standoff = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mirror-outset") && i + 1 < argc) options.plan.completion.mirror_outset = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--max-intrusion") && i + 1 < argc) options.plan.ranking.max_intrusion = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-below-table") && i + 1 < argc) options.plan.ranking.max_below_table = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-near-top")) options.plan.fallbacks.near_top_search = false;
     else if (!std::strcmp(argv[i], "--no-hidden")) options.plan.fallbacks.hidden_contacts = false;
     else if (!std::strcmp(argv[i], "--no-fallbacks")) options.plan.fallbacks.turn_off();
@@ -245,6 +247,8 @@ int main(int argc, char** argv) {
                       static_cast<unsigned long long>(range[range.count() - 1]), split_options.seeds, seconds);
         corpus_report += head + eval::family_table(trials) + "\nFailures:\n" + eval::failure_summary(trials) + "\n";
         if (list_trials) corpus_report += "Every trial:\n\n" + eval::trial_table(trials) + "\n";
+        if (split_options.judge_candidates)
+          corpus_report += "Every usable grasp the planner solved, judged on the mesh:\n\n" + eval::candidate_table(trials) + "\n";
         std::fprintf(stderr, "%s split: %zu trials in %.0f s\n", eval::to_string(range.split()), trials.size(), seconds);
       }
     } catch (const std::invalid_argument& e) {

@@ -301,6 +301,7 @@ int main(int argc, char** argv) {
       const auto sample = voxel_sample(cloud, options.front_end.voxel_leaf);
       for (const auto i : sample.indices) scene.sampled.push_back(options.cloud_to_root * cloud[i].cast<double>());
       scene.max_intrusion = options.ranking.max_intrusion;
+      scene.max_below_table = options.ranking.max_below_table;
       scene.table = options.support_plane;
       if (result.found()) scene.grasp = result.best();  // drawn with its hand_capsules
       io::write_file_atomically(svg_path, io::to_svg(scene));

@@ -148,14 +148,14 @@ TEST_CASE("pre-grasp: an obstacle on the approach blocks it, with the reason, an
   // A 3 cm sphere around the pre-grasp's palm: far from the grasp, in the way of the approach.
   const Ellipsoid blocker = Ellipsoid::sphere(best.pre_grasp.palm_in_root.translation(), 0.03);
   const PlanOptions o;
-  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, blocker, nullptr, std::nullopt);
+  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking, blocker, nullptr, std::nullopt);
   CHECK(blocked.planned);
   CHECK_FALSE(blocked.path_clear);
   CHECK_FALSE(blocked.clear);
   CHECK(blocked.path_depth > 0.01);
   CHECK(blocked.reason.find("approach goes") != std::string::npos);
   // The same grasp against a far-away object: clear.
-  const PreGrasp free = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion,
+  const PreGrasp free = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking,
                                                Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01), nullptr, std::nullopt);
   CHECK(free.path_clear);
   // Ranked: the blocked copy, given first, goes after the clear one.
@@ -186,7 +186,7 @@ TEST_CASE("support plane: a table across the approach blocks it, with the reason
   for (const PlacedCapsule& c : best.hand_capsules) lowest = std::min({lowest, n.dot(c.a) - c.radius, n.dot(c.b) - c.radius});
   const Eigen::Hyperplane<double, 3> table(n, -(lowest - 0.01));
   const Ellipsoid far_away = Ellipsoid::sphere(Eigen::Vector3d(1.0, 1.0, 1.0), 0.01);
-  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, far_away, nullptr, table);
+  const PreGrasp blocked = detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking, far_away, nullptr, table);
   CHECK(blocked.planned);
   CHECK_FALSE(blocked.path_clear);
   CHECK(blocked.path_table_depth > 0.02);
@@ -197,7 +197,7 @@ TEST_CASE("support plane: a table across the approach blocks it, with the reason
   CHECK(depth == doctest::Approx(-0.01).epsilon(1e-6));
   // Moved 6 cm further back, the table is behind the whole approach: clear.
   const Eigen::Hyperplane<double, 3> behind(n, -(lowest - 0.06));
-  CHECK(detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking.max_intrusion, far_away, nullptr, behind).path_clear);
+  CHECK(detail::plan_pre_grasp(man, best, o.approach, o.arm.ik, o.ranking, far_away, nullptr, behind).path_clear);
 }
 
 TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm below the table, and without it some would") {
@@ -223,7 +223,7 @@ TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm b
   };
   const PlanResult free = plan(view.points, o);
   int below = 0;
-  for (const Grasp& g : free.grasps) below += g.hand_ik_success && g.reachable && height(g) < -o.ranking.max_intrusion;
+  for (const Grasp& g : free.grasps) below += g.hand_ik_success && g.reachable && height(g) < -o.ranking.max_below_table;
   MESSAGE(below << " of " << free.grasps.size() << " grasps planned without the table go below it");
   CHECK(below >= 1);
 
@@ -236,11 +236,11 @@ TEST_CASE("support plane: no usable grasp puts any part of the hand or forearm b
     for (const Contact& c : g.contacts) CHECK(table.signedDistance(c.position) > 0.0);
     if (!g.hand_ik_success) continue;
     CHECK(g.table_depth == doctest::Approx(-height(g)).epsilon(1e-6));
-    CHECK(g.above_table == (height(g) >= -o.ranking.max_intrusion));
+    CHECK(g.above_table == (height(g) >= -o.ranking.max_below_table));
     if (!g.usable()) continue;
     ++usable;
-    CHECK(height(g) >= -o.ranking.max_intrusion);
-    if (g.pre_grasp.planned && g.pre_grasp.clear) CHECK(g.pre_grasp.path_table_depth <= o.ranking.max_intrusion);
+    CHECK(height(g) >= -o.ranking.max_below_table);
+    if (g.pre_grasp.planned && g.pre_grasp.clear) CHECK(g.pre_grasp.path_table_depth <= o.ranking.max_below_table);
   }
   if (!r.found()) {
     CHECK(r.reason.find("below the table") != std::string::npos);

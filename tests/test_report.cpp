@@ -117,7 +117,7 @@ TEST_CASE("JSON report: frame, joint names, quaternions, pad radius and hand cap
       worst_below = std::max(worst_below, forearm[c].radius - height);
     }
     CHECK(jg["table_depth"].number == doctest::Approx(worst_below).epsilon(1e-6));
-    CHECK(jg["above_table"].boolean == (worst_below <= o.ranking.max_intrusion));
+    CHECK(jg["above_table"].boolean == (worst_below <= o.ranking.max_below_table));
 
     // A pad centre lies pad_radius + pad_standoff out from its contact, along the normal, to
     // within the IK's error.
@@ -170,8 +170,8 @@ TEST_CASE("SVG: a legend, a scale bar per panel, the table, and red capsules for
   const double nan = std::numeric_limits<double>::quiet_NaN();
   // Clear; into the object; below the table; a pad capsule (depth NaN) above the table.
   scene.hand = {PlacedCapsule{"palm", {0.0, 0.0, 0.05}, {0.02, 0.0, 0.05}, 0.01, -0.01, -0.04},
-                PlacedCapsule{"index", {0.0, 0.0, 0.03}, {0.0, 0.02, 0.03}, 0.005, 0.003, -0.02},
-                PlacedCapsule{"thumb", {0.0, 0.0, -0.01}, {0.0, 0.02, 0.0}, 0.005, -0.002, 0.004},
+                PlacedCapsule{"index", {0.0, 0.0, 0.03}, {0.0, 0.02, 0.03}, 0.005, scene.max_intrusion + 0.001, -0.02},
+                PlacedCapsule{"thumb", {0.0, 0.0, -0.01}, {0.0, 0.02, 0.0}, 0.005, -0.002, scene.max_below_table + 0.001},
                 PlacedCapsule{"middle", {0.0, 0.0, 0.02}, {0.0, 0.02, 0.02}, 0.005, nan, -0.01}};
   const std::string red = std::string("stroke='") + io::kSvgIntruding + "'";
   // Without a table, only the capsule into the object is red.

@@ -94,7 +94,7 @@ trigrasp::PlanOptions options_from(const py::kwargs& kwargs) {
   static const Setters<ArmStageOptions> arm{TRIGRASP_OPTION(joint_hand_arm)};
   static const Setters<ApproachOptions> approach{TRIGRASP_OPTION(enabled), TRIGRASP_OPTION(grasps), TRIGRASP_OPTION(distance),
                                                  TRIGRASP_OPTION(opening), TRIGRASP_OPTION(path_step)};
-  static const Setters<RankingOptions> ranking{TRIGRASP_OPTION(cost_tie), TRIGRASP_OPTION(max_intrusion), TRIGRASP_OPTION(require_clear)};
+  static const Setters<RankingOptions> ranking{TRIGRASP_OPTION(cost_tie), TRIGRASP_OPTION(max_intrusion), TRIGRASP_OPTION(max_below_table), TRIGRASP_OPTION(require_clear)};
   static const Setters<FallbackOptions> fallbacks{TRIGRASP_OPTION(reserve_triplets_per_shape), TRIGRASP_OPTION(hidden_contacts),
                                                   TRIGRASP_OPTION(near_top_search), TRIGRASP_OPTION(near_top_band),
                                                   TRIGRASP_OPTION(near_top_weight)};

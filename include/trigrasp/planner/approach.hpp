@@ -61,9 +61,10 @@ typename HandIk<Hand>::Joints pre_shape(const Hand& hand, const typename HandIk<
 
 /// The pre-grasp of `g` (a grasp of manipulator `man` the arm reaches): see the top of this file.
 /// `object` and `surface`: the completed view, as the ranking measures intrusion; `table`: the
-/// support plane, which no capsule (pads included) may go below by more than max_intrusion.
+/// support plane, which no capsule (pads included) may go below by more than
+/// ranking.max_below_table; the path may go into the object as deep as ranking.max_intrusion.
 template <class M>
-PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& options, const ArmIkOptions& arm_options, double max_intrusion,
+PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& options, const ArmIkOptions& arm_options, const RankingOptions& ranking,
                         const Ellipsoid& object, const SurfaceModel* surface, const std::optional<Eigen::Hyperplane<double, 3>>& table) {
   using Hand = manipulator_hand_t<M>;
   using HandJoints = typename HandIk<Hand>::Joints;
@@ -126,8 +127,8 @@ PreGrasp plan_pre_grasp(const M& man, const Grasp& g, const ApproachOptions& opt
       }
     }
   }
-  const bool into_object = pre.path_depth > std::max(max_intrusion, g.intrusion);
-  const bool under_table = pre.path_table_depth > max_intrusion;
+  const bool into_object = pre.path_depth > std::max(ranking.max_intrusion, g.intrusion);
+  const bool under_table = pre.path_table_depth > ranking.max_below_table;
   pre.path_clear = !into_object && !under_table;
   auto mm = [](double metres) { return std::to_string(metres * 1e3); };
   std::string blocked;

@@ -174,7 +174,7 @@ std::optional<FrontEnd> run_front_end(const Cloud& cloud, const PlanOptions& opt
     // The pad's centre is aimed (HandIkOptions::pad_standoff) beyond the fingertip's radius.
     const double pad_reach = pad_radius + options.hand_ik.pad_standoff;
     if (options.support_plane &&
-        options.support_plane->signedDistance(root.position + pad_reach * root.normal) < pad_radius - options.ranking.max_intrusion) {
+        options.support_plane->signedDistance(root.position + pad_reach * root.normal) < pad_radius - options.ranking.max_below_table) {
       ++result.table_misfits;
       continue;
     }

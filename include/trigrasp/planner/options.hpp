@@ -177,9 +177,17 @@ struct ApproachOptions {
 struct RankingOptions {
   double cost_tie = 0.05;  ///< hand IK costs this close count as equal (then manipulability)
   /// Metres: grasps whose palm or phalanges go deeper into the completed object rank after those
-  /// that stay clear, and send the plan on to the fallbacks. Well inside the 2 mm a judge on the
-  /// true object allows, because the completion is only near the truth.
-  double max_intrusion = 0.0005;
+  /// that stay clear, and send the plan on to the fallbacks. The completed object is larger than
+  /// the true one where it is guessed: its hidden contacts stand CompletionOptions::mirror_outset
+  /// (2.5 mm) out, and the seen contacts lie within about 1 mm of the surface. On the corpus's
+  /// tuning split 3 to 4 mm passed most on the true meshes (0.5 mm: the plan went on to worse
+  /// fallbacks for grasps that held); benchmarks/README.md.
+  double max_intrusion = 0.0035;
+  /// Metres any capsule of the hand or the arm (pads included) may go below the support plane
+  /// (PlanOptions::support_plane): deeper, the grasp is not usable. Apart from max_intrusion:
+  /// the table is given, the object's hidden side only guessed. 2 mm, the depth a pad may press
+  /// into a surface (eval::JudgeOptions::max_below_table); 0.5 mm refused grasps that held.
+  double max_below_table = 0.002;
   /// Refuse grasps deeper than max_intrusion: when none is clear the result is no grasp, with
   /// the shallowest intrusion in the reason. Off: the shallowest is returned, marked by
   /// Grasp::clear, for callers that judge it themselves.
@@ -191,6 +199,7 @@ struct RankingOptions {
   void validate(const char* w = "RankingOptions") const {
     detail::require_non_negative(w, "cost_tie", cost_tie);
     if (std::isnan(max_intrusion)) detail::throw_invalid(w, "max_intrusion", max_intrusion, "must not be NaN");
+    if (std::isnan(max_below_table)) detail::throw_invalid(w, "max_below_table", max_below_table, "must not be NaN");
   }
 };
 
@@ -241,7 +250,7 @@ struct PlanOptions {
   std::optional<Eigen::Vector3d> up = Eigen::Vector3d::UnitZ();
   /// Root frame: the table (or any support) the object stands on, normal.dot(x) + offset = 0
   /// with a unit normal pointing up, away from the table. When set, no capsule of the hand
-  /// (pads included) may go more than RankingOptions::max_intrusion below it, at the grasp or
+  /// (pads included) may go more than RankingOptions::max_below_table below it, at the grasp or
   /// along the approach (such a grasp is not usable), and its normal is the vertical the
   /// completion uses in place of `up`. Empty: nothing is known below the object.
   std::optional<Eigen::Hyperplane<double, 3>> support_plane;

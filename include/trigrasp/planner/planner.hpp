@@ -425,7 +425,7 @@ class PlanRun {
         ArmIkOptions a = options_.arm.ik;
         a.time_budget = std::min(a.time_budget, std::max(1e-4, plan_clock_.remaining()));
         visit_at(manipulators_, g.manipulator, [&](const auto& man) {
-          g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking.max_intrusion, completed_->ellipsoid, surf,
+          g.pre_grasp = plan_pre_grasp(man, g, options_.approach, a, options_.ranking, completed_->ellipsoid, surf,
                                        options_.support_plane);
         });
         if (!g.pre_grasp.planned && g.pre_grasp.reason.empty()) g.pre_grasp.reason = "not planned";

@@ -68,7 +68,7 @@ inline std::optional<std::pair<PlanStage, std::string>> no_grasp_reason(const st
     for (const Grasp& g : grasps)
       if (reached(g)) shallowest = std::min(shallowest, g.table_depth);
     return std::pair{PlanStage::HandIk, "every grasp the hand IK found and the arm reaches goes below the table (support_plane): the shallowest " +
-                                            std::to_string(shallowest * 1e3) + " mm (max_intrusion " + std::to_string(options.max_intrusion * 1e3) +
+                                            std::to_string(shallowest * 1e3) + " mm (max_below_table " + std::to_string(options.max_below_table * 1e3) +
                                             " mm)"};
   }
   const auto intruding = std::find_if(grasps.begin(), grasps.end(), [](const Grasp& g) { return g.hand_ik_success && g.reachable && g.above_table && !g.clear; });

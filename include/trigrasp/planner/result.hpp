@@ -50,7 +50,7 @@ struct PreGrasp {
   /// (<= 0 clear; -inf without a support plane).
   double path_table_depth = -std::numeric_limits<double>::infinity();
   /// path_depth within RankingOptions::max_intrusion (or the grasp's own intrusion), and
-  /// path_table_depth within max_intrusion.
+  /// path_table_depth within RankingOptions::max_below_table.
   bool path_clear = false;
   bool clear = false;       ///< path_clear and reachable
   std::string reason;       ///< why the approach is not clear, or not planned
@@ -108,7 +108,7 @@ struct Grasp {
   /// the support plane (PlanOptions::support_plane), at the pose the arm reaches; <= 0: above it;
   /// -inf without one.
   double table_depth = -std::numeric_limits<double>::infinity();
-  /// table_depth <= RankingOptions::max_intrusion: a grasp under the table is not usable.
+  /// table_depth <= RankingOptions::max_below_table: a grasp under the table is not usable.
   bool above_table = true;
   bool clear_required = false;  ///< RankingOptions::require_clear: then only a clear grasp is usable
   /// Where arm_joints put the palm (the arm's forward kinematics; palm_in_root without an arm):

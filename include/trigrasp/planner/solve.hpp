@@ -118,7 +118,7 @@ class TaskSolve {
     for (const auto* capsules : {&g.hand_capsules, &g.arm_capsules})
       for (const PlacedCapsule& c : *capsules)
         if (!std::isnan(c.table_depth)) g.table_depth = std::max(g.table_depth, c.table_depth);
-    g.above_table = !(g.table_depth > ctx_.options.ranking.max_intrusion);
+    g.above_table = !(g.table_depth > ctx_.options.ranking.max_below_table);
   }
 
   double budget() const { return std::min(ctx_.options.hand_ik.time_budget, std::max(1e-4, ctx_.clock.remaining())); }

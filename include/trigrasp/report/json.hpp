@@ -41,7 +41,7 @@
 //     "clear": bool (intrusion within RankingOptions::max_intrusion),
 //     "table_depth": num|null (metres the lowest capsule, pads included, goes below the support
 //                  plane; <= 0 above it; null without one), "above_table": bool (table_depth within
-//                  max_intrusion; a grasp below the table is not usable),
+//                  RankingOptions::max_below_table; a grasp below the table is not usable),
 //     "hand_capsules": [{"part": string, "a": [x,y,z], "b": [x,y,z], "radius": num,
 //                  "depth": num|null (into the completed object, <= 0 clear; null for a distal
 //                  capsule, whose pad touches by design), "table_depth": num|null (below the

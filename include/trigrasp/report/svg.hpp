@@ -32,10 +32,11 @@ struct SvgScene {
   std::vector<PlacedCapsule> hand;
   /// Metres: a capsule deeper than this into the object (PlacedCapsule::depth) is drawn red, as
   /// the ranking counts it (RankingOptions::max_intrusion's default).
-  double max_intrusion = 0.0005;
+  double max_intrusion = 0.0035;
   /// The support plane (root frame, normal up; PlanOptions::support_plane): drawn as a square
-  /// patch under the scene; a capsule deeper than max_intrusion below it is drawn red.
+  /// patch under the scene; a capsule deeper than max_below_table below it is drawn red.
   std::optional<Eigen::Hyperplane<double, 3>> table;
+  double max_below_table = 0.002;  ///< metres (RankingOptions::max_below_table's default)
   double mu = 0.6;
   std::string title;
 };
@@ -182,7 +183,7 @@ inline std::string to_svg(const SvgScene& scene, int panel = 420) {
       const auto a = to_screen(c.a), b = to_screen(c.b);
       if (!drawable(a) || !drawable(b) || !std::isfinite(c.radius)) continue;
       // False for NaN: a distal capsule is not checked against the object, nor any without a table.
-      const bool into = c.depth > scene.max_intrusion || (scene.table && c.table_depth > scene.max_intrusion);
+      const bool into = c.depth > scene.max_intrusion || (scene.table && c.table_depth > scene.max_below_table);
       const char* colour = into ? kSvgIntruding : c.part == "palm" ? kSvgPalm : kSvgPhalanx;
       std::snprintf(buf, sizeof buf,
                     "<line x1='%.1f' y1='%.1f' x2='%.1f' y2='%.1f' stroke='%s' stroke-opacity='%s' stroke-width='%.1f' stroke-linecap='round'/>",
