@@ -77,7 +77,7 @@ void print_help() {
       "                      object and reachable (default 2)\n"
       "  --no-fallbacks      only the first search's triplets: no reserve, no search of the hidden back\n"
       "                      or near the top; the edges still last (faster when it fails, fails more often)\n"
-      "  --require-clear     return no grasp rather than one that goes more than 0.5 mm into the object\n"
+      "  --require-clear     return no grasp rather than one that goes more than 3.5 mm into the completed object\n"
       "                      as the planner completed it (the reason gives the shallowest)\n"
       "  --no-hidden-contacts  when the seen side gives no clear grasp, do not search the hidden back\n"
       "                      (the view completed; by default a grasp may then touch points\n"
@@ -269,9 +269,17 @@ int main(int argc, char** argv) {
     std::fprintf(report, "  palm at (%.4f, %.4f, %.4f) m; arm reaches it within %.2f mm and %.4f rad.\n",
                  g.palm_in_root.translation().x(), g.palm_in_root.translation().y(), g.palm_in_root.translation().z(),
                  g.arm_position_error * 1e3, g.arm_orientation_error);
-    if (g.clear) std::fprintf(report, "  clear of the completed object (within %.1f mm).\n", options.ranking.max_intrusion * 1e3);
-    else std::fprintf(report, "  NOT clear: the hand goes %.1f mm into the completed object.\n", g.intrusion * 1e3);
-    if (options.support_plane) std::fprintf(report, "  above the table: its lowest part %.1f mm over it.\n", -g.table_depth * 1e3);
+    if (!g.clear)
+      std::fprintf(report, "  NOT clear: the hand goes %.1f mm into the completed object (more than %.1f mm).\n", g.intrusion * 1e3,
+                   options.ranking.max_intrusion * 1e3);
+    else if (g.intrusion > 0.0)
+      std::fprintf(report, "  clear of the completed object: its deepest part %.1f mm into it, within the %.1f mm allowed (its guessed side stands out).\n",
+                   g.intrusion * 1e3, options.ranking.max_intrusion * 1e3);
+    else std::fprintf(report, "  clear of the completed object by %.1f mm.\n", -g.intrusion * 1e3);
+    if (options.support_plane && g.table_depth > 0.0)
+      std::fprintf(report, "  on the table: its lowest part %.1f mm below it, within the %.1f mm allowed.\n", g.table_depth * 1e3,
+                   options.ranking.max_below_table * 1e3);
+    else if (options.support_plane) std::fprintf(report, "  above the table: its lowest part %.1f mm over it.\n", -g.table_depth * 1e3);
     else std::fprintf(report, "  no table given (--table, --fit-table): the hand's height above it is not checked.\n");
     const PreGrasp& pre = g.pre_grasp;
     if (pre.planned)
