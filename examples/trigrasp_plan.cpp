@@ -77,8 +77,8 @@ void print_help() {
       "                      object and reachable (default 2)\n"
       "  --no-fallbacks      only the first search's triplets: no reserve, no search of the hidden back\n"
       "                      or near the top; the edges still last (faster when it fails, fails more often)\n"
-      "  --require-clear     return no grasp rather than one that goes more than 3.5 mm into the completed object\n"
-      "                      as the planner completed it (the reason gives the shallowest)\n"
+      "  --require-clear     return no grasp rather than one that goes more than 3.5 mm into the\n"
+      "                      completed object (the reason gives the shallowest)\n"
       "  --no-hidden-contacts  when the seen side gives no clear grasp, do not search the hidden back\n"
       "                      (the view completed; by default a grasp may then touch points\n"
       "                      not in the cloud)\n"
@@ -93,7 +93,7 @@ void print_help() {
       "                      under its seen top's outline, other hidden backs by a half turn about\n"
       "                      the vertical through the object; 0 0 0: by point reflection through its centre\n"
       "  --table a b c d     the table the object stands on, a x + b y + c z + d = 0 in the root frame,\n"
-      "                      (a, b, c) pointing up: no part of the hand may go below it, at the grasp\n"
+      "                      (a, b, c) pointing up: no part of the hand may go more than 2 mm below it, at the grasp\n"
       "                      or on the approach, and it is the vertical of the completion (overrides --up);\n"
       "                      the embedded default object stands on z = -0.10 m\n"
       "  --fit-table         find the table in the cloud (the largest plane, RANSAC, before --crop, its\n"
@@ -270,14 +270,17 @@ int main(int argc, char** argv) {
                  g.palm_in_root.translation().x(), g.palm_in_root.translation().y(), g.palm_in_root.translation().z(),
                  g.arm_position_error * 1e3, g.arm_orientation_error);
     if (!g.clear)
-      std::fprintf(report, "  NOT clear: the hand goes %.1f mm into the completed object (more than %.1f mm).\n", g.intrusion * 1e3,
+      std::fprintf(report, "  NOT clear: the hand goes %.2f mm into the completed object (more than %.2f mm).\n", g.intrusion * 1e3,
                    options.ranking.max_intrusion * 1e3);
     else if (g.intrusion > 0.0)
-      std::fprintf(report, "  clear of the completed object: its deepest part %.1f mm into it, within the %.1f mm allowed (its guessed side stands out).\n",
+      std::fprintf(report,
+                   "  clear of the completed object: its deepest part %.1f mm into it, within the %.1f mm allowed (the completed\n"
+                   "  object's guessed side stands out of the true one).\n",
                    g.intrusion * 1e3, options.ranking.max_intrusion * 1e3);
-    else std::fprintf(report, "  clear of the completed object by %.1f mm.\n", -g.intrusion * 1e3);
+    else if (std::isfinite(g.intrusion)) std::fprintf(report, "  clear of the completed object by %.1f mm.\n", -g.intrusion * 1e3);
+    else std::fprintf(report, "  clear of the completed object (no capsule checked).\n");
     if (options.support_plane && g.table_depth > 0.0)
-      std::fprintf(report, "  on the table: its lowest part %.1f mm below it, within the %.1f mm allowed.\n", g.table_depth * 1e3,
+      std::fprintf(report, "  below the table: its lowest capsule %.1f mm under it, within the %.1f mm allowed.\n", g.table_depth * 1e3,
                    options.ranking.max_below_table * 1e3);
     else if (options.support_plane) std::fprintf(report, "  above the table: its lowest part %.1f mm over it.\n", -g.table_depth * 1e3);
     else std::fprintf(report, "  no table given (--table, --fit-table): the hand's height above it is not checked.\n");

@@ -16,6 +16,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <random>
 #include <set>
 #include <string>
@@ -512,4 +513,12 @@ TEST_CASE(
   CHECK(trigrasp::io::detect_cloud_format("# x y z\n0 0 0\n") == trigrasp::io::CloudFormat::Xyz);
   // A cloud shrunk tenfold, whose reason must name pad misfits first: tests/test_data_eval.cpp
   // (the shared mug view: the synthetic can shrunk tenfold leaves only 2 sampled points).
+}
+
+TEST_CASE("bad input: a NaN clearance or table tolerance is refused, naming it") {
+  for (const bool table : {false, true}) {
+    trigrasp::PlanOptions o;
+    (table ? o.ranking.max_below_table : o.ranking.max_intrusion) = std::numeric_limits<double>::quiet_NaN();
+    CHECK_THROWS_WITH_AS(o.validate(), doctest::Contains(table ? "max_below_table" : "max_intrusion"), std::invalid_argument);
+  }
 }

@@ -756,7 +756,7 @@ TEST_CASE("plan, defaults: a box showing two faces grasped across it clear of th
   CHECK(std::any_of(g.hidden.begin(), g.hidden.end(), [](bool h) { return h; }));
   for (const auto& pad : g.pad_positions) CHECK(std::abs(box_distance(pad) - kIcubFingertipRadius) < 0.005);
   const double deepest = deepest_capsule_point(g, box_distance);
-  // The planner's own measure, from the completed view (counted clear up to 0.5 mm), is only
+  // The planner's own measure, from the completed view (counted clear up to max_intrusion, 3.5 mm), is only
   // reported: the judge here is the true box.
   MESSAGE("grasp on the box: " << deepest * 1e3 << " mm into the true box at its deepest capsule point, "
                                          << g.intrusion * 1e3 << " mm by the planner's completed view");

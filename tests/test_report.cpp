@@ -168,11 +168,14 @@ TEST_CASE("SVG: a legend, a scale bar per panel, the table, and red capsules for
   scene.cloud = {Eigen::Vector3d(0.0, 0.0, 0.0), Eigen::Vector3d(0.05, 0.02, 0.03)};
   scene.sampled = scene.cloud;
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  // Clear; into the object; below the table; a pad capsule (depth NaN) above the table.
+  // Clear; into the object; below the table; a pad capsule (depth NaN) above the table; see the last.
   scene.hand = {PlacedCapsule{"palm", {0.0, 0.0, 0.05}, {0.02, 0.0, 0.05}, 0.01, -0.01, -0.04},
                 PlacedCapsule{"index", {0.0, 0.0, 0.03}, {0.0, 0.02, 0.03}, 0.005, scene.max_intrusion + 0.001, -0.02},
                 PlacedCapsule{"thumb", {0.0, 0.0, -0.01}, {0.0, 0.02, 0.0}, 0.005, -0.002, scene.max_below_table + 0.001},
-                PlacedCapsule{"middle", {0.0, 0.0, 0.02}, {0.0, 0.02, 0.02}, 0.005, nan, -0.01}};
+                PlacedCapsule{"middle", {0.0, 0.0, 0.02}, {0.0, 0.02, 0.02}, 0.005, nan, -0.01},
+                // Deeper into the object than the table's tolerance, within the object's: not red.
+                PlacedCapsule{"ring", {0.0, 0.0, 0.04}, {0.0, 0.02, 0.04}, 0.005, scene.max_below_table + 0.001, -0.03}};
+  REQUIRE(scene.max_below_table + 0.001 < scene.max_intrusion);
   const std::string red = std::string("stroke='") + io::kSvgIntruding + "'";
   // Without a table, only the capsule into the object is red.
   const std::string no_table = io::to_svg(scene);

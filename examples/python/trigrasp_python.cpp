@@ -184,7 +184,7 @@ PYBIND11_MODULE(trigrasp, m) {
   m.attr("__version__") = trigrasp::kVersion;
   m.def("plan", &plan, py::arg("points"), py::kw_only(), py::arg("viewpoint") = py::none(), py::arg("support_plane") = py::none(),
         "Plans grasps on an (N, 3) float32 or float64 array (metres, the cloud frame), read in place. viewpoint: the sensor "
-        "position (cloud frame). support_plane: (a, b, c, d), root frame, its normal up: the table no part of the hand may go below. Options by PlanOptions' names. Returns "
+        "position (cloud frame). support_plane: (a, b, c, d), root frame, its normal up: the table no part of the hand may go more than ranking.max_below_table (2 mm) below. Options by PlanOptions' names. Returns "
         "the JSON report (schema trigrasp-plan/4) as a dict.");
   m.def("read_cloud", &read_cloud, py::arg("path"),
         "Reads a PCD, PLY or XYZ file: (points as an (N, 3) float32 array of its finite points, viewpoint or None).");

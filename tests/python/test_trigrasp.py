@@ -99,7 +99,7 @@ class PlanLikeTheCommandLine(unittest.TestCase):
         for g in result["grasps"]:
             if g["usable"]:
                 self.assertTrue(g["above_table"])
-                self.assertLessEqual(g["table_depth"], 0.0005)
+                self.assertLessEqual(g["table_depth"], 0.002)  # RankingOptions::max_below_table
         cli = cli_json(VIEW, "--table", "0", "0", "1", "0.1")
         self.assertEqual(without_times(result), without_times(cli))
 

@@ -184,9 +184,10 @@ struct RankingOptions {
   /// fallbacks for grasps that held); benchmarks/README.md.
   double max_intrusion = 0.0035;
   /// Metres any capsule of the hand or the arm (pads included) may go below the support plane
-  /// (PlanOptions::support_plane): deeper, the grasp is not usable. Apart from max_intrusion:
-  /// the table is given, the object's hidden side only guessed. 2 mm, the depth a pad may press
-  /// into a surface (eval::JudgeOptions::max_below_table); 0.5 mm refused grasps that held.
+  /// (PlanOptions::support_plane): deeper, the grasp is not usable (the iCub's forearm is held to
+  /// 0.5 mm by the arm IK itself). Apart from max_intrusion: the table is given, the object's
+  /// hidden side only guessed. 2 mm, as deep as the judge on the true scene lets any capsule go
+  /// below the table (eval::JudgeOptions::max_below_table); 0.5 mm refused grasps that held.
   double max_below_table = 0.002;
   /// Refuse grasps deeper than max_intrusion: when none is clear the result is no grasp, with
   /// the shallowest intrusion in the reason. Off: the shallowest is returned, marked by
