@@ -176,6 +176,9 @@ TEST_CASE("SVG: a legend, a scale bar per panel, the table, and red capsules for
                 // Deeper into the object than the table's tolerance, within the object's: not red.
                 PlacedCapsule{"ring", {0.0, 0.0, 0.04}, {0.0, 0.02, 0.04}, 0.005, scene.max_below_table + 0.001, -0.03}};
   REQUIRE(scene.max_below_table + 0.001 < scene.max_intrusion);
+  // The scene's thresholds are the ranking's defaults (svg.hpp does not include the options).
+  CHECK(scene.max_intrusion == RankingOptions{}.max_intrusion);
+  CHECK(scene.max_below_table == RankingOptions{}.max_below_table);
   const std::string red = std::string("stroke='") + io::kSvgIntruding + "'";
   // Without a table, only the capsule into the object is red.
   const std::string no_table = io::to_svg(scene);

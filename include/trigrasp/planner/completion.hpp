@@ -223,10 +223,13 @@ inline constexpr double kFlatTopSmoothing = 0.005;  ///< metres: neighbourhood o
 /// rectangle (a box's top all of it, a disc's pi/4).
 inline constexpr double kFlatTopRectangular = 0.9;
 
+/// v's horizontal part: across the unit `up`.
+inline Eigen::Vector3d horizontal_part(const Eigen::Vector3d& v, const Eigen::Vector3d& up) { return v - v.dot(up) * up; }
+
 /// The sensor's direction `view` made horizontal (unit, across the unit `up`), or some
 /// horizontal direction when the sensor looks straight along `up`.
 inline Eigen::Vector3d horizontal_direction(const Eigen::Vector3d& view, const Eigen::Vector3d& up) {
-  const Eigen::Vector3d along = view - view.dot(up) * up;
+  const Eigen::Vector3d along = horizontal_part(view, up);
   return along.norm() > 1e-6 ? Eigen::Vector3d(along.normalized()) : up.unitOrthogonal();
 }
 
@@ -362,11 +365,10 @@ inline constexpr double kOutlinePrism = 0.8;
 /// 1-2 mm (tests/test_completion.cpp), a half turn by twice its axis' error.
 inline constexpr double kOutlineOutset = 0.001;
 
-/// A wall's contact for the outline: its normal's horizontal part (across the unit `up`) at least
-/// 0.3, that is within about 73 degrees of up; a more upright one is the top's.
-inline bool is_wall(const Eigen::Vector3d& normal, const Eigen::Vector3d& up) {
-  return (normal - normal.dot(up) * up).norm() >= 0.3;
-}
+/// A wall's contact for the outline has a normal whose horizontal part is at least this long
+/// (within about 73 degrees of up); a more upright one is the top's.
+inline constexpr double kMinWallLevel = 0.3;
+inline bool is_wall(const Eigen::Vector3d& normal, const Eigen::Vector3d& up) { return horizontal_part(normal, up).norm() >= kMinWallLevel; }
 
 /// The view's top face, for completing a prism: a box, a can, an extrusion standing on the
 /// support, a flat object lying on it. Its walls stand under its top's outline, so the wall
@@ -398,8 +400,8 @@ class TopOutline {
   std::optional<Contact> opposite(const Contact& c) const {
     if (empty()) return std::nullopt;
     const Data& g = *data_;
-    if (!is_wall(c.normal, g.up)) return std::nullopt;  // a top's contact
-    const Eigen::Vector3d level = c.normal - c.normal.dot(g.up) * g.up;
+    const Eigen::Vector3d level = horizontal_part(c.normal, g.up);
+    if (level.norm() < kMinWallLevel) return std::nullopt;  // a top's contact: not is_wall
     const Eigen::Vector3d start = flatten(c.position), into = flatten(-level).normalized();
     if (covered(start - kOutlineEdge * into)) return std::nullopt;  // the top reaches beyond the wall: not under its edge
     double entry = -kOutlineEdge;
